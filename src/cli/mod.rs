@@ -1,0 +1,4 @@
+//! Subcommands of the `packice` binary.
+
+pub mod generate;
+pub mod scene;

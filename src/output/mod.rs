@@ -1,0 +1,5 @@
+//! Writers of the files packice produces. Each reads the results, never recomputes physics.
+
+pub mod floes_csv;
+pub mod top_view;
+pub mod vtk;

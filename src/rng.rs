@@ -1,0 +1,68 @@
+//! The seeded random-number stream used by every stochastic part of packice.
+//!
+//! ChaCha8 (from `rand_chacha`) is portable and value-stable across platforms and crate
+//! versions, so a seed written in a scene reproduces the same field everywhere. The helpers
+//! below map its 64-bit words to the few distributions packice needs, with the mapping fixed
+//! here rather than left to a library whose algorithms may change between versions.
+
+use rand_chacha::ChaCha8Rng;
+use rand_chacha::rand_core::{Rng, SeedableRng};
+
+use crate::math::Real;
+
+/// A seeded, reproducible random stream.
+pub struct SeededRng(ChaCha8Rng);
+
+impl SeededRng {
+    /// A stream from a seed (the scene's `seed`, or `--seed`).
+    pub fn new(seed: u64) -> Self {
+        SeededRng(ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// Uniform in [0, 1), with 53 random bits.
+    pub fn uniform(&mut self) -> Real {
+        (self.0.next_u64() >> 11) as Real * (1.0 / (1u64 << 53) as Real)
+    }
+
+    /// Uniform integer in [0, n) by the multiply-shift map (bias below n / 2^64). `n` must be > 0.
+    pub fn below(&mut self, n: usize) -> usize {
+        debug_assert!(n > 0);
+        ((self.0.next_u64() as u128 * n as u128) >> 64) as usize
+    }
+
+    /// Shuffles a slice in place (Fisher-Yates).
+    pub fn shuffle<T>(&mut self, items: &mut [T]) {
+        for i in (1..items.len()).rev() {
+            let j = self.below(i + 1);
+            items.swap(i, j);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_is_in_unit_interval_and_has_the_right_mean() {
+        let mut rng = SeededRng::new(7);
+        let n = 200_000;
+        let mut sum = 0.0;
+        for _ in 0..n {
+            let u = rng.uniform();
+            assert!((0.0..1.0).contains(&u));
+            sum += u;
+        }
+        // Standard error of the mean of U(0,1) is 1/sqrt(12 n) = 6.5e-4; allow 5 sigma.
+        assert!((sum / n as Real - 0.5).abs() < 3.3e-3);
+    }
+
+    #[test]
+    fn same_seed_same_stream() {
+        let mut a = SeededRng::new(42);
+        let mut b = SeededRng::new(42);
+        for _ in 0..100 {
+            assert_eq!(a.uniform().to_bits(), b.uniform().to_bits());
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! Rules that involve more than one key. Ranges of single values are checked while reading
+//! (see `bounded.rs`); this is what is left.
+
+use super::config::{Hull, SCENE_FORMAT_VERSION, Scene};
+
+/// A broken rule: the key to point at and what is wrong.
+pub(super) struct Problem {
+    pub key: String,
+    pub message: String,
+}
+
+fn problem(key: impl Into<String>, message: impl Into<String>) -> Option<Problem> {
+    Some(Problem {
+        key: key.into(),
+        message: message.into(),
+    })
+}
+
+/// Tolerance on the sum of the class probabilities (they are usually written with 3 digits).
+pub const PROBABILITY_SUM_TOLERANCE: f64 = 1e-6;
+
+/// The first rule the scene breaks, if any.
+pub(super) fn first_problem(s: &Scene) -> Option<Problem> {
+    if s.version != SCENE_FORMAT_VERSION {
+        return problem(
+            "version",
+            format!(
+                "this packice reads scene format version {SCENE_FORMAT_VERSION}, the scene says {}",
+                s.version
+            ),
+        );
+    }
+    ice_problem(s).or_else(|| ship_problem(s))
+}
+
+fn ice_problem(s: &Scene) -> Option<Problem> {
+    let ice = &s.ice;
+    let field = &ice.field;
+    if ice.classes.is_empty() {
+        return problem("ice.classes", "at least one floe size class is needed");
+    }
+    let sum: f64 = ice.classes.iter().map(|c| c.probability.get()).sum();
+    if (sum - 1.0).abs() > PROBABILITY_SUM_TOLERANCE {
+        return problem(
+            "ice.classes",
+            format!("the class probabilities must sum to 1, they sum to {sum}"),
+        );
+    }
+    let field_end = field.x_start_m.get() + field.length_m.get();
+    if field_end > s.tank.length_m.get() {
+        return problem(
+            "ice.field.length_m",
+            format!(
+                "the ice field ends at x = {field_end} m, beyond the tank end at {} m",
+                s.tank.length_m
+            ),
+        );
+    }
+    if field.width_m.get() > s.tank.width_m.get() {
+        return problem(
+            "ice.field.width_m",
+            format!(
+                "the ice field ({} m) is wider than the tank ({} m)",
+                field.width_m, s.tank.width_m
+            ),
+        );
+    }
+    for (i, c) in ice.classes.iter().enumerate() {
+        let (a, b) = (c.length_m.get(), c.width_m.get());
+        if a.max(b) > field.length_m.get().min(field.width_m.get()) {
+            return problem(
+                format!("ice.classes[{i}].length_m"),
+                format!(
+                    "a {a} m x {b} m floe does not fit in any orientation into the {} m x {} m field",
+                    field.length_m, field.width_m
+                ),
+            );
+        }
+        if ice.thickness_m.get() > a.min(b) {
+            return problem(
+                "ice.thickness_m",
+                format!(
+                    "the thickness ({} m) exceeds the smaller side ({} m) of class {i}; \
+                     floes are plates",
+                    ice.thickness_m,
+                    a.min(b)
+                ),
+            );
+        }
+        if field.lattice_spacing_m.get() > 0.5 * a.min(b) {
+            return problem(
+                "ice.field.lattice_spacing_m",
+                format!(
+                    "the lattice spacing must be at most half the smallest floe side ({} m)",
+                    0.5 * a.min(b)
+                ),
+            );
+        }
+    }
+    None
+}
+
+fn ship_problem(s: &Scene) -> Option<Problem> {
+    let ship = s.ship.as_ref()?;
+    if ship.speeds_mps.is_empty() {
+        return problem("ship.speeds_mps", "at least one speed is needed");
+    }
+    let loa = match &ship.hull {
+        Hull::Parametric {
+            loa_m,
+            lpp_m,
+            beam_m,
+            depth_m,
+            draft_m,
+            ..
+        } => {
+            if lpp_m.get() > loa_m.get() {
+                return problem("ship.hull.lpp_m", "Lpp must not exceed Loa");
+            }
+            if draft_m.get() >= depth_m.get() {
+                return problem("ship.hull.draft_m", "the draft must be less than the depth");
+            }
+            if beam_m.get() >= s.tank.width_m.get() {
+                return problem("ship.hull.beam_m", "the ship is wider than the tank");
+            }
+            loa_m.get()
+        }
+        Hull::Stl { .. } => 0.0,
+    };
+    let bow = ship.start_bow_x_m.get();
+    if bow - loa < 0.0 {
+        return problem(
+            "ship.start_bow_x_m",
+            format!("the stern would start outside the tank (bow at {bow} m, Loa {loa} m)"),
+        );
+    }
+    if bow > s.ice.field.x_start_m.get() {
+        return problem(
+            "ship.start_bow_x_m",
+            format!(
+                "the ship must start in open water: its bow ({bow} m) is past the ice edge ({} m)",
+                s.ice.field.x_start_m
+            ),
+        );
+    }
+    None
+}
