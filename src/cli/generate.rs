@@ -41,9 +41,8 @@ struct GenerationJson<'a> {
 pub fn run(args: Args) -> Result<()> {
     let mut loaded = scene::load(&args.scene)?;
     if let Some(c) = args.concentration {
-        loaded.scene.ice.field.concentration = OpenFraction::new(c).with_context(|| {
-            format!("--concentration {c}: expected {}", OpenFraction::EXPECTED)
-        })?;
+        loaded.scene.ice.field.concentration = OpenFraction::new(c)
+            .with_context(|| format!("--concentration {c}: expected {}", OpenFraction::EXPECTED))?;
     }
     let scene = &loaded.scene;
     let seed = args.seed.unwrap_or(scene.seed);

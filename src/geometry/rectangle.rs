@@ -98,10 +98,7 @@ impl OrientedRect {
     pub fn aabb_half_extents(&self) -> Vector2 {
         let (s, c) = self.yaw.sin_cos();
         let (hx, hy) = (self.half_extents.x, self.half_extents.y);
-        Vector2::new(
-            c.abs() * hx + s.abs() * hy,
-            s.abs() * hx + c.abs() * hy,
-        )
+        Vector2::new(c.abs() * hx + s.abs() * hy, s.abs() * hx + c.abs() * hy)
     }
 
     /// The axis-aligned bounding box.
@@ -219,8 +216,9 @@ mod tests {
         assert!(a.corners().iter().all(|c| !b.contains_point(c)));
         assert!(b.corners().iter().all(|c| !a.contains_point(c)));
         let p = a.penetration(&b, 0.0).unwrap();
-        // Shallowest axis: the thin direction, 0.05 + 0.05 = 0.1.
-        assert!((p.depth - 0.1).abs() < 1e-12);
+        // Separating the cross takes moving one plate out past the other's end: along either
+        // axis the projections overlap by 0.5 + 0.05 = 0.55.
+        assert!((p.depth - 0.55).abs() < 1e-12);
     }
 
     #[test]

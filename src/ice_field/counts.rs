@@ -130,7 +130,11 @@ mod tests {
             (a - 0.7 * area).abs()
         };
         for n in plan.total - 20..plan.total + 20 {
-            assert!(err(plan.total) <= err(n), "N = {n} is closer than {}", plan.total);
+            assert!(
+                err(plan.total) <= err(n),
+                "N = {n} is closer than {}",
+                plan.total
+            );
         }
     }
 }

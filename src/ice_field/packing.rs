@@ -208,7 +208,8 @@ pub fn generate(spec: &FieldSpec, seed: u64) -> Result<IceField, GenerationShort
                         let p = lattice.point(point);
                         let rect = OrientedRect { centre: p, ..shape };
                         let bound = best.map_or(Real::INFINITY, |b| b.0);
-                        let depth = overlap_depth(&rect, &floes, &grid, gap, bound, &mut neighbours);
+                        let depth =
+                            overlap_depth(&rect, &floes, &grid, gap, bound, &mut neighbours);
                         if depth < bound {
                             best = Some((depth, p));
                         }
@@ -217,7 +218,10 @@ pub fn generate(spec: &FieldSpec, seed: u64) -> Result<IceField, GenerationShort
             }
             let centre = match best {
                 Some((_, p)) => p,
-                None => clamp_into(&region, spec.area.min + 0.5 * (spec.area.max - spec.area.min)),
+                None => clamp_into(
+                    &region,
+                    spec.area.min + 0.5 * (spec.area.max - spec.area.min),
+                ),
             };
             let rect = OrientedRect { centre, ..shape };
             if !placed {

@@ -73,7 +73,10 @@ impl GenerationReport {
         let generated: usize = self.classes.iter().map(|c| c.generated).sum();
         out.push_str(&format!(
             "{:<16}  {:>11}  {:>6}  {:>9}  {:>9.2} (mean |error|)\n",
-            "all", "", target, generated,
+            "all",
+            "",
+            target,
+            generated,
             self.mean_abs_error_pct()
         ));
         out.push_str(&format!(

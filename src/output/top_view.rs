@@ -44,12 +44,7 @@ pub fn write(field: &IceField, path: &Path) -> Result<()> {
     let n_classes = field.spec.classes.len().max(1) as Real;
     for f in &field.floes {
         let shade = 255 - (60.0 * f.class as Real / n_classes) as u8;
-        let pts: Vec<(i32, i32)> = f
-            .rect
-            .corners()
-            .iter()
-            .map(|c| to_px(c.x, c.y))
-            .collect();
+        let pts: Vec<(i32, i32)> = f.rect.corners().iter().map(|c| to_px(c.x, c.y)).collect();
         root.draw(&Polygon::new(pts, RGBColor(shade, shade, 255).filled()))
             .map_err(|e| plot_err(e.to_string()))?;
     }

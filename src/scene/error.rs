@@ -24,7 +24,10 @@ pub enum SceneError {
         source: std::io::Error,
     },
     /// The text is not a valid scene.
-    #[error("{origin}, line {line}, column {column}{}: {message}\n{line:>5} | {excerpt}", key_part(key))]
+    #[error(
+        "{origin}, line {line}, column {column}{}: {message}\n{line:>5} | {excerpt}",
+        key_part(key)
+    )]
     Invalid {
         /// Where the scene came from.
         origin: String,

@@ -1,0 +1,120 @@
+//! `packice generate` end to end: the files it writes, their exact header and fields, and that
+//! what it writes describes the field it reports (counts, concentration, floating z).
+
+use std::process::Command;
+
+fn packice() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_packice"))
+}
+
+#[test]
+fn generate_quick_writes_csv_json_png_and_vtp_that_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = packice()
+        .args(["generate", "quick", "--seed", "9", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(stdout.contains("Target  Generated  Error (%)"), "{stdout}");
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("generation.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["seed"], 9);
+    assert_eq!(json["area_m2"], 6.0 * 3.5);
+    assert_eq!(json["concentration_target"], 0.6);
+    let achieved = json["concentration_achieved"].as_f64().unwrap();
+    assert!((achieved - 0.6).abs() < 1e-3, "{achieved}");
+    assert!(json["wall_s"].as_f64().unwrap() >= 0.0);
+    let classes = json["classes"].as_array().unwrap();
+    assert_eq!(classes.len(), 6);
+    let mut total = 0;
+    for c in classes {
+        for key in [
+            "length_m",
+            "width_m",
+            "probability",
+            "target",
+            "generated",
+            "error_pct",
+        ] {
+            assert!(c.get(key).is_some(), "class lacks {key}: {c}");
+        }
+        assert_eq!(c["target"], c["generated"]);
+        total += c["generated"].as_u64().unwrap();
+    }
+
+    let csv = std::fs::read_to_string(dir.path().join("floes.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "id,class,length_m,width_m,thickness_m,x_m,y_m,z_m,yaw_rad"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len() as u64, total);
+    let ice: f64 = rows.iter().map(|r| r[2] * r[3]).sum();
+    assert!((ice / 21.0 - achieved).abs() < 1e-12);
+    let z = 0.01 - 917.0 / 999.1 * 0.02;
+    for r in &rows {
+        assert_eq!(r[4], 0.02);
+        assert!((r[7] - z).abs() < 1e-15);
+        assert!((7.0..=13.0).contains(&r[5]) && r[6].abs() <= 1.75);
+    }
+
+    let png = std::fs::read(dir.path().join("field.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let vtp = std::fs::read_to_string(dir.path().join("floes.vtp")).unwrap();
+    let n = rows.len();
+    assert!(vtp.contains(&format!(
+        "NumberOfPoints=\"{}\" NumberOfPolys=\"{}\"",
+        8 * n,
+        6 * n
+    )));
+}
+
+#[test]
+fn generate_reports_bad_concentration_and_missing_scene() {
+    let out = packice()
+        .args([
+            "generate",
+            "quick",
+            "--concentration",
+            "1.5",
+            "--no-pictures",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("strictly between 0 and 1"), "{err}");
+
+    let out = packice().args(["generate", "nope.toml"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("no scene file or built-in scene named `nope.toml`"),
+        "{err}"
+    );
+}
+
+#[test]
+fn scene_show_prints_a_scene_that_loads() {
+    let out = packice().args(["scene", "show", "quick"]).output().unwrap();
+    assert!(out.status.success());
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mine.toml");
+    std::fs::write(&path, &out.stdout).unwrap();
+    let loaded = packice::scene::load(path.to_str().unwrap()).unwrap();
+    assert_eq!(loaded.scene.name, "quick");
+    let list = packice().args(["scene", "list"]).output().unwrap();
+    let list = String::from_utf8(list.stdout).unwrap();
+    assert!(list.contains("paper-c60") && list.contains("quick"));
+}
