@@ -11,9 +11,13 @@
 
 pub mod error;
 pub mod geometry;
+pub mod hull;
+pub mod hydrostatics;
 pub mod ice_field;
 pub mod math;
+pub mod open_water;
 pub mod output;
+pub mod resistance;
 pub mod rng;
 pub mod scene;
 

@@ -18,6 +18,13 @@ enum Command {
     /// Generate a pack-ice field (paper §3.2) and write floes.csv, generation.json, a PNG top
     /// view and a VTK file; print the Tab. 3-style count table.
     Generate(cli::generate::Args),
+    /// Build (parametric) or check (STL) the scene's hull and write it as STL.
+    Hull(cli::hull::HullArgs),
+    /// Print the hull's hydrostatics at a draft and trim, and its floating equilibrium.
+    Hydrostatics(cli::hull::HydrostaticsArgs),
+    /// Print the hull's calm-water resistance at the scene's speeds (ITTC-1957 and
+    /// Holtrop-Mennen 1982, model scale).
+    OpenWater(cli::hull::OpenWaterArgs),
     /// List the built-in scenes, or print one as TOML for editing.
     #[command(subcommand)]
     Scene(cli::scene::Command),
@@ -27,6 +34,9 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Generate(args) => cli::generate::run(args),
+        Command::Hull(args) => cli::hull::run_hull(args),
+        Command::Hydrostatics(args) => cli::hull::run_hydrostatics(args),
+        Command::OpenWater(args) => cli::hull::run_open_water(args),
         Command::Scene(cmd) => cli::scene::run(cmd),
     };
     match result {

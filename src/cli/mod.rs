@@ -1,4 +1,5 @@
 //! Subcommands of the `packice` binary.
 
 pub mod generate;
+pub mod hull;
 pub mod scene;

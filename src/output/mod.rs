@@ -1,5 +1,6 @@
 //! Writers of the files packice produces. Each reads the results, never recomputes physics.
 
 pub mod floes_csv;
+pub mod hull_view;
 pub mod top_view;
 pub mod vtk;

@@ -97,6 +97,9 @@ pub struct Ship {
     pub speeds_mps: Vec<Positive>,
     /// x of the bow (forward end of Loa) at t = 0, m in the tank frame.
     pub start_bow_x_m: Positive,
+    /// Height of the centre of gravity above the keel, m; absent: 0.55 D, an assumed value
+    /// for a laden bulker model (set it to the model's ballasted KG).
+    pub kg_m: Option<Positive>,
     /// Mode of each degree of freedom.
     #[serde(default)]
     pub dof: DofModes,
@@ -118,9 +121,15 @@ pub enum Hull {
         depth_m: Positive,
         /// Design draft, m.
         draft_m: Positive,
-        /// Target block coefficient at the design draft.
+        /// Target block coefficient V / (Lpp B T) at the design draft.
         #[serde(default = "default_block_coefficient")]
         block_coefficient: OpenFraction,
+        /// Target midship section coefficient (sets the bilge radius).
+        #[serde(default = "default_midship_coefficient")]
+        midship_coefficient: OpenFraction,
+        /// Mesh resolution: number of stations along the hull.
+        #[serde(default = "default_stations")]
+        stations: usize,
     },
     /// A closed triangle mesh from an STL file (ASCII or binary), in metres, body frame.
     Stl {
@@ -133,6 +142,14 @@ pub enum Hull {
 
 fn default_block_coefficient() -> OpenFraction {
     OpenFraction::new(0.85).expect("constant")
+}
+
+fn default_midship_coefficient() -> OpenFraction {
+    OpenFraction::new(0.99).expect("constant")
+}
+
+fn default_stations() -> usize {
+    120
 }
 
 /// How one degree of freedom of the ship behaves.

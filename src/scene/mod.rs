@@ -22,6 +22,10 @@ pub use error::SceneError;
 
 use std::path::{Path, PathBuf};
 
+/// KG = this fraction of the depth when a scene gives no `ship.kg_m` (an assumed value for a
+/// laden bulk-carrier model; set `kg_m` to the model's ballasted KG).
+pub const DEFAULT_KG_FRACTION_OF_DEPTH: f64 = 0.55;
+
 /// Where a scene came from.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum SceneOrigin {

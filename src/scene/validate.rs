@@ -112,6 +112,7 @@ fn ship_problem(s: &Scene) -> Option<Problem> {
             beam_m,
             depth_m,
             draft_m,
+            stations,
             ..
         } => {
             if lpp_m.get() > loa_m.get() {
@@ -119,6 +120,14 @@ fn ship_problem(s: &Scene) -> Option<Problem> {
             }
             if draft_m.get() >= depth_m.get() {
                 return problem("ship.hull.draft_m", "the draft must be less than the depth");
+            }
+            if !(8..=5000).contains(stations) {
+                return problem(
+                    "ship.hull.stations",
+                    format!(
+                        "between 8 and 5000 stations are supported, the scene asks for {stations}"
+                    ),
+                );
             }
             if beam_m.get() >= s.tank.width_m.get() {
                 return problem("ship.hull.beam_m", "the ship is wider than the tank");
