@@ -209,11 +209,11 @@ pub fn run_open_water(args: OpenWaterArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "{} ({}), model scale, water {} kg/m^3, nu {} m^2/s at {} deg C; S = {:.4} m^2 (mesh)",
+        "{} ({}), model scale, water {} kg/m^3, nu {:e} m^2/s at {} deg C; S = {:.4} m^2 (mesh)",
         loaded.scene.name,
         hull.origin,
         water.density_kg_m3,
-        water.kinematic_viscosity_m2_s,
+        water.kinematic_viscosity_m2_s.get(),
         water.temperature_c,
         h.wetted_area_m2
     );

@@ -118,7 +118,7 @@ impl HullMesh {
                 open.push((a, b, users[0]));
             } else if undirected > 2 {
                 non_manifold.push((a.min(b), a.max(b), users[0]));
-            } else if users.len() == 2 && a < b {
+            } else if users.len() == 2 {
                 flipped.push((a, b, users[1]));
             }
         }
@@ -152,7 +152,23 @@ impl HullMesh {
                 ),
             ));
         }
-        if let Some(&(a, b, t)) = flipped.first() {
+        if !flipped.is_empty() {
+            // The flipped triangle is the one with the most wrongly shared edges.
+            let mut wrong: HashMap<usize, usize> = HashMap::new();
+            for &(a, b, _) in &flipped {
+                for &t in &directed[&(a, b)] {
+                    *wrong.entry(t).or_default() += 1;
+                }
+            }
+            let t = wrong
+                .iter()
+                .max_by(|x, y| x.1.cmp(y.1).then(y.0.cmp(x.0)))
+                .map(|(&t, _)| t)
+                .expect("non-empty");
+            let (a, b, _) = *flipped
+                .iter()
+                .find(|e| directed[&(e.0, e.1)].contains(&t))
+                .expect("an edge of that triangle");
             return Err(defect(
                 format!(
                     "the triangles are not consistently oriented: {} edges are traversed the same \
@@ -205,6 +221,11 @@ impl HullMesh {
     }
 }
 
+/// Whether `b` has the vertices of `a` in the opposite cyclic order.
+fn is_reverse(a: &[u32; 3], b: &[u32; 3]) -> bool {
+    (0..3).any(|r| a[0] == b[r] && a[1] == b[(r + 2) % 3] && a[2] == b[(r + 1) % 3])
+}
+
 /// Builds a mesh from triangles given by corner positions, welding corners with bit-identical
 /// coordinates into one vertex and dropping triangles that collapse to a line or point.
 #[derive(Default)]
@@ -246,8 +267,37 @@ impl MeshBuilder {
         self.triangle(a, c, d);
     }
 
-    /// The finished mesh.
-    pub fn finish(self) -> HullMesh {
+    /// The finished mesh. A triangle and its reverse over the same three vertices (where the
+    /// two sides of a surface meet with zero thickness, such as a keel that rises to a stem)
+    /// cancel and are both removed.
+    pub fn finish(mut self) -> HullMesh {
+        let mut by_vertices: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
+        for (t, tri) in self.mesh.triangles.iter().enumerate() {
+            let mut key = *tri;
+            key.sort_unstable();
+            by_vertices.entry(key).or_default().push(t);
+        }
+        let mut dropped = vec![false; self.mesh.triangles.len()];
+        let mut groups: Vec<&Vec<usize>> = by_vertices.values().filter(|g| g.len() > 1).collect();
+        groups.sort();
+        for group in groups {
+            for (n, &a) in group.iter().enumerate() {
+                for &b in &group[n + 1..] {
+                    if !dropped[a]
+                        && !dropped[b]
+                        && is_reverse(&self.mesh.triangles[a], &self.mesh.triangles[b])
+                    {
+                        dropped[a] = true;
+                        dropped[b] = true;
+                    }
+                }
+            }
+        }
+        let mut k = 0;
+        self.mesh.triangles.retain(|_| {
+            k += 1;
+            !dropped[k - 1]
+        });
         self.mesh
     }
 }
