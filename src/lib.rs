@@ -9,6 +9,8 @@
 //! +x), y to port with y = 0 on the tank centreline, z up with z = 0 on the calm free surface.
 #![warn(missing_docs)]
 
+pub mod bench;
+pub mod dem;
 pub mod error;
 pub mod geometry;
 pub mod hull;

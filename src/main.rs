@@ -25,6 +25,9 @@ enum Command {
     /// Print the hull's calm-water resistance at the scene's speeds (ITTC-1957 and
     /// Holtrop-Mennen 1982, model scale).
     OpenWater(cli::hull::OpenWaterArgs),
+    /// Run the peer DEM benchmark on a LAMMPS/LIGGGHTS granular data file and print
+    /// particle-steps per second, contacts and per-stage timings.
+    Bench(cli::bench::Args),
     /// List the built-in scenes, or print one as TOML for editing.
     #[command(subcommand)]
     Scene(cli::scene::Command),
@@ -37,6 +40,7 @@ fn main() -> std::process::ExitCode {
         Command::Hull(args) => cli::hull::run_hull(args),
         Command::Hydrostatics(args) => cli::hull::run_hydrostatics(args),
         Command::OpenWater(args) => cli::hull::run_open_water(args),
+        Command::Bench(args) => cli::bench::run(args),
         Command::Scene(cmd) => cli::scene::run(cmd),
     };
     match result {

@@ -1,5 +1,6 @@
 //! Subcommands of the `packice` binary.
 
+pub mod bench;
 pub mod generate;
 pub mod hull;
 pub mod scene;

@@ -1,0 +1,66 @@
+//! `packice bench`: the peer DEM benchmark.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+
+use packice::bench::{self, lammps_data};
+
+/// Arguments of `packice bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// LAMMPS/LIGGGHTS granular data file (written by `../shared/bench/gen_scene.py`).
+    #[arg(long)]
+    data: PathBuf,
+    /// Timed steps (after one warm-up step).
+    #[arg(long, default_value_t = 2000)]
+    steps: usize,
+    /// Threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print one JSON object instead of a summary.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = args.threads {
+        anyhow::ensure!(t > 0, "--threads must be at least 1");
+        pool = pool.num_threads(t);
+    }
+    let pool = pool.build().context("setting up the thread pool")?;
+    let data = lammps_data::read(&args.data)?;
+    let name = args.data.display().to_string();
+    // NOTE: the whole run executes inside the pool, so that its parallel loops start from a
+    // worker thread instead of handing each loop over from the main thread (which costs two
+    // context switches per loop, a quarter of the step time at 10 000 spheres).
+    let report = pool.install(|| bench::run(&data, &name, args.steps))?;
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+        return Ok(());
+    }
+    println!(
+        "{}: {} spheres, {} steps on {} threads: {:.3} s, {:.2} M particle-steps/s",
+        report.data,
+        report.n,
+        report.steps,
+        report.threads,
+        report.loop_s,
+        report.particle_steps_per_s / 1e6
+    );
+    let st = &report.stage_seconds;
+    println!(
+        "  stages: broad phase {:.3} s ({} builds), forces {:.3} s, integrate {:.3} s, checks {:.3} s",
+        st.broad_phase, report.neighbour_builds, st.forces, st.integrate, st.checks
+    );
+    println!(
+        "  contacts per step {:.1}; end state: KE {:.6} J translational, {:.6} J rotational, mean z {:.7} m, {} sphere-sphere contacts",
+        report.contacts_per_step,
+        report.translational_ke_j,
+        report.rotational_ke_j,
+        report.mean_z_m,
+        report.sphere_sphere_contacts
+    );
+    Ok(())
+}

@@ -1,0 +1,276 @@
+//! The contact law of the paper's Eq. 5-7, one implementation for every pair type
+//! (sphere-sphere, sphere-wall, sphere-hull):
+//!
+//! F_n = K_n d_n - N_n v_n (repulsive only, no attraction),
+//! F_t = -K_t d_t - N_t v_t, capped by Coulomb friction at C_fs |F_n|,
+//!
+//! with d_t the tangential spring's history (the tangential displacement accumulated over the
+//! contact, kept in the contact plane). Stiffness and damping come from one of two models:
+//!
+//! - **Hertz-Mindlin** (default): K_n = 4/3 Y* sqrt(R* d_n), K_t = 8 G* sqrt(R* d_n), damping
+//!   N = -2 sqrt(5/6) beta sqrt(S m*) with S_n = 2 Y* sqrt(R* d_n), S_t = K_t (the form of
+//!   Tsuji et al. 1992 and LIGGGHTS' `hertz` model); 1/Y* = (1-nu1^2)/E1 + (1-nu2^2)/E2,
+//!   1/G* = 2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2.
+//! - **Linear spring-dashpot**: constant K_n, K_t; N = -2 beta sqrt(K m*).
+//!
+//! How beta follows from the restitution coefficient e ([`DampingRule`]): the textbook
+//! beta = ln e / sqrt(ln^2 e + pi^2) is exact only for a linear oscillator whose force may turn
+//! attractive. With the force kept repulsive, and for Hertz springs, the rebound is livelier
+//! than e (e = 0.5 asked gives 0.55 with Hertz). packice's default therefore calibrates the
+//! normal beta: it integrates the law's own normal impact once per material pair and solves for
+//! the beta whose restitution is e (the restitution of both models is independent of speed,
+//! mass and size, so one impact settles it). The LIGGGHTS-compatible rule (`Tsuji`) keeps the
+//! textbook beta, for comparisons with LIGGGHTS. The tangential beta always uses the textbook
+//! form with the tangential restitution.
+//!
+//! The law reads only a [`ContactGeometry`] and the relative velocity at the contact, and
+//! writes a [`ContactForce`]; shapes never enter it.
+
+use crate::math::{Real, Vector3};
+
+/// Elastic constants of one material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Elastic {
+    /// Young's modulus, Pa (`Real::INFINITY` for a rigid body).
+    pub youngs_modulus_pa: Real,
+    /// Poisson's ratio.
+    pub poisson_ratio: Real,
+}
+
+/// Stiffness model.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StiffnessModel {
+    /// Hertz normal, Mindlin tangential stiffness from the materials.
+    HertzMindlin,
+    /// Constant stiffnesses.
+    Linear {
+        /// K_n, N/m.
+        normal_n_per_m: Real,
+        /// K_t, N/m.
+        tangential_n_per_m: Real,
+    },
+}
+
+/// Everything the law needs to know about a pair type, precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaterialPair {
+    /// Stiffness model.
+    pub model: StiffnessModel,
+    /// Effective Young's modulus Y*, Pa.
+    pub y_star: Real,
+    /// Effective shear modulus G*, Pa.
+    pub g_star: Real,
+    /// Coulomb friction coefficient C_fs.
+    pub friction: Real,
+    /// ln e / sqrt(ln^2 e + pi^2), normal (<= 0; 0 for e = 1).
+    pub beta_n: Real,
+    /// The same for the tangential restitution.
+    pub beta_t: Real,
+}
+
+/// How the normal damping follows from the normal restitution coefficient.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DampingRule {
+    /// beta solved so that a normal impact rebounds with exactly e (the default).
+    #[default]
+    Calibrated,
+    /// beta = ln e / sqrt(ln^2 e + pi^2), as LIGGGHTS' hertz model.
+    Tsuji,
+}
+
+fn textbook_beta(restitution: Real) -> Real {
+    let l = restitution.ln();
+    l / (l * l + std::f64::consts::PI.powi(2)).sqrt()
+}
+
+/// Restitution of a head-on normal impact under `pair`'s law with normal damping `beta`,
+/// integrated with classical Runge-Kutta over about 4000 steps of the contact.
+fn impact_restitution(pair: &MaterialPair, beta: Real) -> Real {
+    let mut p = *pair;
+    p.beta_n = beta;
+    let (r_star, m_star, v0) = (0.01, 1e-3, 1.0);
+    let contact = match p.model {
+        StiffnessModel::HertzMindlin => {
+            2.868 * (m_star * m_star / (r_star * p.y_star * p.y_star * v0)).powf(0.2)
+        }
+        StiffnessModel::Linear { normal_n_per_m, .. } => {
+            std::f64::consts::PI * (m_star / normal_n_per_m).sqrt()
+        }
+    };
+    let h = contact / 4000.0;
+    // State: overlap d and its rate u (> 0 approaching).
+    let force = |d: Real, u: Real| -> Real {
+        if d <= 0.0 {
+            return 0.0;
+        }
+        let [kn, gn, _, _] = p.coefficients(d, r_star, m_star);
+        (kn * d + gn * u).max(0.0)
+    };
+    let (mut d, mut u) = (0.0, v0);
+    for _ in 0..1_000_000 {
+        let a = |d: Real, u: Real| -force(d, u) / m_star;
+        let (k1d, k1u) = (u, a(d, u));
+        let (k2d, k2u) = (u + 0.5 * h * k1u, a(d + 0.5 * h * k1d, u + 0.5 * h * k1u));
+        let (k3d, k3u) = (u + 0.5 * h * k2u, a(d + 0.5 * h * k2d, u + 0.5 * h * k2u));
+        let (k4d, k4u) = (u + h * k3u, a(d + h * k3d, u + h * k3u));
+        d += h / 6.0 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d);
+        u += h / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
+        // Separated, or separating with no force left (the force cannot return: the elastic
+        // part falls faster than the damping part as the overlap shrinks).
+        if d <= 0.0 || (u < 0.0 && force(d, u) == 0.0) {
+            break;
+        }
+    }
+    -u / v0
+}
+
+/// The normal beta whose impact restitution is `e` (bisection; e(beta) falls with |beta|).
+fn calibrated_beta(pair: &MaterialPair, e: Real) -> Real {
+    if e >= 1.0 {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (-50.0, 0.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if impact_restitution(pair, mid) > e {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// sqrt(5/6): the Hertz damping factor of Tsuji et al. (1992).
+const SQRT_5_6: Real = 0.912_870_929_175_276_9;
+
+impl MaterialPair {
+    /// The pair of materials `a` and `b` with friction and restitution coefficients, the
+    /// normal damping following `rule`.
+    pub fn new(
+        model: StiffnessModel,
+        a: Elastic,
+        b: Elastic,
+        friction: Real,
+        normal_restitution: Real,
+        tangential_restitution: Real,
+        rule: DampingRule,
+    ) -> Self {
+        let compliance = |m: &Elastic| (1.0 - m.poisson_ratio.powi(2)) / m.youngs_modulus_pa;
+        let shear_compliance = |m: &Elastic| {
+            2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus_pa
+        };
+        let mut pair = MaterialPair {
+            model,
+            y_star: 1.0 / (compliance(&a) + compliance(&b)),
+            g_star: 1.0 / (shear_compliance(&a) + shear_compliance(&b)),
+            friction,
+            beta_n: textbook_beta(normal_restitution),
+            beta_t: textbook_beta(tangential_restitution),
+        };
+        if rule == DampingRule::Calibrated {
+            pair.beta_n = calibrated_beta(&pair, normal_restitution);
+        }
+        pair
+    }
+
+    /// Restitution of a head-on impact under this law (computed, for reports and tests).
+    pub fn normal_restitution(&self) -> Real {
+        impact_restitution(self, self.beta_n)
+    }
+
+    /// Normal and tangential stiffness and damping at overlap `overlap` (m) for effective
+    /// radius `r_star` (m) and mass `m_star` (kg): (K_n, N_n, K_t, N_t).
+    pub fn coefficients(&self, overlap: Real, r_star: Real, m_star: Real) -> [Real; 4] {
+        match self.model {
+            StiffnessModel::HertzMindlin => {
+                let a = (r_star * overlap).sqrt();
+                let sn = 2.0 * self.y_star * a;
+                let kt = 8.0 * self.g_star * a;
+                [
+                    4.0 / 3.0 * self.y_star * a,
+                    -2.0 * SQRT_5_6 * self.beta_n * (sn * m_star).sqrt(),
+                    kt,
+                    -2.0 * SQRT_5_6 * self.beta_t * (kt * m_star).sqrt(),
+                ]
+            }
+            StiffnessModel::Linear {
+                normal_n_per_m,
+                tangential_n_per_m,
+            } => [
+                normal_n_per_m,
+                -2.0 * self.beta_n * (normal_n_per_m * m_star).sqrt(),
+                tangential_n_per_m,
+                -2.0 * self.beta_t * (tangential_n_per_m * m_star).sqrt(),
+            ],
+        }
+    }
+}
+
+/// Where and how deeply two bodies touch, independently of their shapes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactGeometry {
+    /// Unit normal pointing from the other body towards this one.
+    pub normal: Vector3,
+    /// Overlap d_n > 0, m.
+    pub overlap: Real,
+    /// Effective radius R*, m.
+    pub r_star: Real,
+    /// Effective mass m*, kg.
+    pub m_star: Real,
+}
+
+/// The force of a contact on the first body and the updated tangential history.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactForce {
+    /// Total contact force on the body, N.
+    pub force: Vector3,
+    /// Magnitude of the normal force, N.
+    pub normal_n: Real,
+    /// Whether the contact slides (Coulomb cap active).
+    pub sliding: bool,
+}
+
+/// Evaluates the law. `v_rel` is the velocity of this body relative to the other at the
+/// contact point; `history` is the tangential spring displacement, updated in place by
+/// `v_t dt` and kept in the contact plane (its length preserved when the plane turns).
+#[inline]
+pub fn contact_force(
+    pair: &MaterialPair,
+    g: &ContactGeometry,
+    v_rel: Vector3,
+    history: &mut Vector3,
+    dt: Real,
+) -> ContactForce {
+    let n = g.normal;
+    let vn = v_rel.dot(&n);
+    let vt = v_rel - n * vn;
+    let [kn, gn, kt, gt] = pair.coefficients(g.overlap, g.r_star, g.m_star);
+    let normal_n = (kn * g.overlap - gn * vn).max(0.0);
+
+    // Rotate the history into the current contact plane, keeping its length.
+    let old = history.norm();
+    let mut h = *history - n * history.dot(&n);
+    let projected = h.norm();
+    if projected > 0.0 {
+        h *= old / projected;
+    }
+    h += vt * dt;
+    let spring = -kt * h;
+    let cap = pair.friction * normal_n;
+    let (tangential, sliding) = if spring.norm_squared() > cap * cap {
+        // Sliding: the spring is cut to the Coulomb limit (its damping does no work).
+        let s = spring.norm();
+        let f = spring * (cap / s);
+        h = -f / kt;
+        (f, true)
+    } else {
+        (spring - gt * vt, false)
+    };
+    *history = h;
+    ContactForce {
+        force: n * normal_n + tangential,
+        normal_n,
+        sliding,
+    }
+}

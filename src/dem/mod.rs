@@ -1,0 +1,11 @@
+//! The discrete element engine: contact law (paper Eq. 5-7), broad phase, force stage,
+//! integration and time-step limits. Each step runs, in order: neighbour-list check (broad
+//! phase) -> contact forces (narrow phase and contact law, one pass) -> integration.
+
+pub mod contact_law;
+pub mod counters;
+pub mod neighbours;
+pub mod sphere_sim;
+pub mod spheres;
+pub mod timestep;
+pub mod walls;

@@ -1,0 +1,172 @@
+//! Broad phase: a uniform cell list builds a full Verlet neighbour list (every pair closer than
+//! r_i + r_j + skin, stored from both sides, each side's neighbours in increasing index). The
+//! list is rebuilt only when some sphere has moved more than half the skin since the last build,
+//! so between builds no contact can be missed. The tangential history of each contact lives in
+//! the list's slot for that pair and is carried over to the new list at a rebuild.
+
+use rayon::prelude::*;
+
+use crate::math::{Real, Vector3};
+
+/// Full neighbour list in compressed rows: the neighbours of sphere `i` are
+/// `index[offsets[i]..offsets[i + 1]]`.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    /// Row starts, one more than the sphere count.
+    pub offsets: Vec<usize>,
+    /// Neighbour indices.
+    pub index: Vec<u32>,
+    /// Tangential spring history of each slot, m.
+    pub history: Vec<Vector3>,
+    /// Positions at the last build.
+    pub built_at: Vec<Vector3>,
+    /// Verlet skin, m.
+    pub skin: Real,
+    /// Number of builds so far.
+    pub builds: usize,
+}
+
+impl NeighbourList {
+    /// An empty list with `skin` (m).
+    pub fn new(skin: Real) -> Self {
+        NeighbourList {
+            skin,
+            ..Default::default()
+        }
+    }
+
+    /// Whether some sphere moved more than skin/2 since the last build (or there was none).
+    pub fn needs_rebuild(&self, x: &[Vector3]) -> bool {
+        if self.built_at.len() != x.len() {
+            return true;
+        }
+        let limit = 0.25 * self.skin * self.skin;
+        x.par_iter()
+            .zip(self.built_at.par_iter())
+            .any(|(a, b)| (a - b).norm_squared() > limit)
+    }
+
+    /// Rebuilds the list for positions `x` and radii `r`, keeping the history of every pair
+    /// that stays listed. `same_body(i, j)` excludes pairs of one rigid body.
+    pub fn rebuild(
+        &mut self,
+        x: &[Vector3],
+        r: &[Real],
+        same_body: impl Fn(usize, usize) -> bool + Sync,
+    ) {
+        let n = x.len();
+        let r_max = r.iter().cloned().fold(0.0, Real::max);
+        let cell = (2.0 * r_max + self.skin).max(1e-12);
+        let mut lo = Vector3::repeat(Real::INFINITY);
+        let mut hi = Vector3::repeat(Real::NEG_INFINITY);
+        for p in x {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        if n == 0 {
+            lo = Vector3::zeros();
+            hi = Vector3::zeros();
+        }
+        let dims = ((hi - lo) / cell).map(|d| (d.floor() as usize) + 1);
+        let cell_of = |p: &Vector3| -> [usize; 3] {
+            let d = (p - lo) / cell;
+            [
+                (d.x as usize).min(dims.x - 1),
+                (d.y as usize).min(dims.y - 1),
+                (d.z as usize).min(dims.z - 1),
+            ]
+        };
+        let flat = |c: [usize; 3]| (c[2] * dims.y + c[1]) * dims.x + c[0];
+        // Counting sort of the spheres by cell.
+        let n_cells = dims.x * dims.y * dims.z;
+        let cells: Vec<usize> = x.iter().map(|p| flat(cell_of(p))).collect();
+        let mut start = vec![0usize; n_cells + 1];
+        for &c in &cells {
+            start[c + 1] += 1;
+        }
+        for c in 0..n_cells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut sorted = vec![0u32; n];
+        for (i, &c) in cells.iter().enumerate() {
+            sorted[fill[c]] = i as u32;
+            fill[c] += 1;
+        }
+        let skin = self.skin;
+        let rows: Vec<Vec<u32>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let c = cell_of(&x[i]);
+                let mut row = Vec::new();
+                for dz in -1i64..=1 {
+                    for dy in -1i64..=1 {
+                        for dx in -1i64..=1 {
+                            let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
+                            if q.iter().any(|&v| v < 0)
+                                || q[0] >= dims.x as i64
+                                || q[1] >= dims.y as i64
+                                || q[2] >= dims.z as i64
+                            {
+                                continue;
+                            }
+                            let f = flat([q[0] as usize, q[1] as usize, q[2] as usize]);
+                            for &j in &sorted[start[f]..start[f + 1]] {
+                                let j = j as usize;
+                                if j == i || same_body(i, j) {
+                                    continue;
+                                }
+                                let cut = r[i] + r[j] + skin;
+                                if (x[i] - x[j]).norm_squared() < cut * cut {
+                                    row.push(j as u32);
+                                }
+                            }
+                        }
+                    }
+                }
+                row.sort_unstable();
+                row
+            })
+            .collect();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        for row in &rows {
+            offsets.push(offsets.last().copied().unwrap_or(0) + row.len());
+        }
+        let index: Vec<u32> = rows.into_iter().flatten().collect();
+        // Carry the history over, row by row (both rows sorted: a merge).
+        let mut history = vec![Vector3::zeros(); index.len()];
+        if self.offsets.len() == n + 1 {
+            let (old_off, old_idx, old_hist) = (&self.offsets, &self.index, &self.history);
+            let mut rows_mut: Vec<&mut [Vector3]> = Vec::with_capacity(n);
+            let mut rest = &mut history[..];
+            for i in 0..n {
+                let (row, tail) = rest.split_at_mut(offsets[i + 1] - offsets[i]);
+                rows_mut.push(row);
+                rest = tail;
+            }
+            rows_mut.into_par_iter().enumerate().for_each(|(i, row)| {
+                let new = &index[offsets[i]..offsets[i + 1]];
+                let (o0, o1) = (old_off[i], old_off[i + 1]);
+                let old = &old_idx[o0..o1];
+                let (mut a, mut b) = (0, 0);
+                while a < new.len() && b < old.len() {
+                    match new[a].cmp(&old[b]) {
+                        std::cmp::Ordering::Less => a += 1,
+                        std::cmp::Ordering::Greater => b += 1,
+                        std::cmp::Ordering::Equal => {
+                            row[a] = old_hist[o0 + b];
+                            a += 1;
+                            b += 1;
+                        }
+                    }
+                }
+            });
+        }
+        self.offsets = offsets;
+        self.index = index;
+        self.history = history;
+        self.built_at = x.to_vec();
+        self.builds += 1;
+    }
+}

@@ -1,0 +1,227 @@
+//! A system of free spheres between flat walls: the peer benchmark's physics, and the test bed
+//! of the contact law.
+
+use super::contact_law::MaterialPair;
+use super::counters::{Stage, StageSeconds};
+use super::neighbours::NeighbourList;
+use super::spheres::{
+    BadState, ForceStats, SphereInteractions, SphereSet, compute_forces, kick_check, kick_drift,
+    walls_within_reach,
+};
+use super::walls::MAX_WALLS;
+use crate::math::{Real, Vector3};
+
+/// Why a run stopped.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum Blowup {
+    /// A state became NaN or infinite.
+    #[error("sphere {index}: {quantity} is not finite at t = {time_s} s (step {step})")]
+    NotFinite {
+        /// The sphere.
+        index: usize,
+        /// Which quantity.
+        quantity: &'static str,
+        /// Simulated time, s.
+        time_s: Real,
+        /// Step number.
+        step: usize,
+    },
+    /// A sphere moves faster than the runaway limit.
+    #[error(
+        "sphere {index}: speed {speed_mps:.3e} m/s exceeds the runaway limit {limit_mps} m/s at \
+         t = {time_s} s (step {step}); the time step is probably too large"
+    )]
+    Runaway {
+        /// The sphere.
+        index: usize,
+        /// Its speed, m/s.
+        speed_mps: Real,
+        /// The limit, m/s.
+        limit_mps: Real,
+        /// Simulated time, s.
+        time_s: Real,
+        /// Step number.
+        step: usize,
+    },
+}
+
+/// Speed above which a sphere is declared a runaway, m/s (no ice floe in a towing tank comes
+/// near it; a numerical instability passes it within a few steps).
+pub const RUNAWAY_SPEED_MPS: Real = 100.0;
+
+/// Steps between snapshots of the last good state.
+pub const SNAPSHOT_EVERY: usize = 100;
+
+/// A checked state of the spheres.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    /// Step number.
+    pub step: usize,
+    /// Simulated time, s.
+    pub time_s: Real,
+    /// Positions, m.
+    pub x: Vec<Vector3>,
+    /// Velocities, m/s.
+    pub v: Vec<Vector3>,
+    /// Angular velocities, rad/s.
+    pub w: Vec<Vector3>,
+}
+
+/// Free spheres, walls, contact history and time.
+pub struct SphereSim {
+    /// The spheres.
+    pub spheres: SphereSet,
+    /// Contact materials, walls and gravity.
+    pub interactions: SphereInteractions,
+    /// Broad phase and sphere-sphere history.
+    pub list: NeighbourList,
+    /// Sphere-wall history.
+    pub wall_history: Vec<[Vector3; MAX_WALLS]>,
+    /// Walls within reach of each sphere until the next neighbour build.
+    pub near_walls: Vec<u8>,
+    /// Time step, s.
+    pub dt: Real,
+    /// Simulated time, s.
+    pub time: Real,
+    /// Steps taken.
+    pub steps: usize,
+    /// Counts of the last force stage.
+    pub stats: ForceStats,
+    /// Wall time per stage.
+    pub seconds: StageSeconds,
+    /// The last checked-good snapshot, taken every [`SNAPSHOT_EVERY`] steps.
+    last_good: Option<Snapshot>,
+}
+
+impl SphereSim {
+    /// A system at rest in time, with its first forces computed.
+    pub fn new(
+        spheres: SphereSet,
+        interactions: SphereInteractions,
+        skin: Real,
+        dt: Real,
+    ) -> SphereSim {
+        assert!(interactions.walls.len() <= MAX_WALLS);
+        let n = spheres.len();
+        let mut sim = SphereSim {
+            spheres,
+            interactions,
+            list: NeighbourList::new(skin),
+            wall_history: vec![[Vector3::zeros(); MAX_WALLS]; n],
+            near_walls: Vec::new(),
+            dt,
+            time: 0.0,
+            steps: 0,
+            stats: ForceStats::default(),
+            seconds: StageSeconds::default(),
+            last_good: None,
+        };
+        sim.rebuild();
+        sim.stats = compute_forces(
+            &mut sim.spheres,
+            &mut sim.list,
+            &mut sim.wall_history,
+            &sim.near_walls,
+            &sim.interactions,
+            0.0,
+        );
+        sim
+    }
+
+    fn rebuild(&mut self) {
+        self.list
+            .rebuild(&self.spheres.x, &self.spheres.radius, |_, _| false);
+        self.near_walls =
+            walls_within_reach(&self.spheres, &self.interactions.walls, self.list.skin);
+    }
+
+    /// One velocity-Verlet step.
+    pub fn step(&mut self) -> Result<(), Blowup> {
+        let dt = self.dt;
+        let mut seconds = self.seconds;
+        let skin = self.list.skin;
+        let far = seconds.time(Stage::Integrate, || {
+            kick_drift(&mut self.spheres, dt, &self.list.built_at, skin)
+        });
+        if far {
+            seconds.time(Stage::BroadPhase, || self.rebuild());
+        }
+        self.stats = seconds.time(Stage::Forces, || {
+            compute_forces(
+                &mut self.spheres,
+                &mut self.list,
+                &mut self.wall_history,
+                &self.near_walls,
+                &self.interactions,
+                dt,
+            )
+        });
+        let bad = seconds.time(Stage::Integrate, || {
+            kick_check(&mut self.spheres, dt, RUNAWAY_SPEED_MPS)
+        });
+        self.time += dt;
+        self.steps += 1;
+        let result = seconds.time(Stage::Checks, || self.check(bad));
+        self.seconds = seconds;
+        result
+    }
+
+    /// Runs `n` steps.
+    pub fn run(&mut self, n: usize) -> Result<(), Blowup> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// The last snapshot that passed the checks (every [`SNAPSHOT_EVERY`] steps).
+    pub fn last_good_state(&self) -> Option<&Snapshot> {
+        self.last_good.as_ref()
+    }
+
+    fn check(&mut self, bad: BadState) -> Result<(), Blowup> {
+        let s = &self.spheres;
+        let Some(index) = bad.position.or(bad.velocity) else {
+            if self.steps.is_multiple_of(SNAPSHOT_EVERY) {
+                self.last_good = Some(Snapshot {
+                    step: self.steps,
+                    time_s: self.time,
+                    x: s.x.clone(),
+                    v: s.v.clone(),
+                    w: s.w.clone(),
+                });
+            }
+            return Ok(());
+        };
+        let (time_s, step) = (self.time, self.steps);
+        let quantity = if !s.x[index].iter().all(|c| c.is_finite()) {
+            Some("position")
+        } else if !s.v[index].iter().all(|c| c.is_finite()) {
+            Some("velocity")
+        } else if !s.w[index].iter().all(|c| c.is_finite()) {
+            Some("angular velocity")
+        } else {
+            None
+        };
+        Err(match quantity {
+            Some(quantity) => Blowup::NotFinite {
+                index,
+                quantity,
+                time_s,
+                step,
+            },
+            None => Blowup::Runaway {
+                index,
+                speed_mps: s.v[index].norm(),
+                limit_mps: RUNAWAY_SPEED_MPS,
+                time_s,
+                step,
+            },
+        })
+    }
+
+    /// The sphere-sphere material.
+    pub fn sphere_material(&self) -> &MaterialPair {
+        &self.interactions.sphere_sphere
+    }
+}

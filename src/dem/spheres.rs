@@ -1,0 +1,318 @@
+//! Free spheres: the store (struct of arrays), the force stage (sphere-sphere and sphere-wall
+//! contacts through the one contact law, plus gravity) and the velocity-Verlet integration.
+//!
+//! Forces are computed per sphere over its full neighbour list, each sphere writing only its
+//! own force, torque and history: no two threads ever add into the same sum, and every sum is
+//! taken in the same order whatever the thread count, so a run is bit-identical on 1 or N
+//! threads. Each pair is evaluated from both sides; the expressions are antisymmetric
+//! operation by operation, so the two sides give exactly opposite forces.
+
+use rayon::prelude::*;
+
+use super::contact_law::{ContactGeometry, MaterialPair, contact_force};
+use super::neighbours::NeighbourList;
+use super::walls::{MAX_WALLS, Wall};
+use crate::math::{Real, Vector3};
+
+/// Spheres handled per parallel task.
+const CHUNK: usize = 512;
+
+/// The spheres' state.
+#[derive(Clone, Debug, Default)]
+pub struct SphereSet {
+    /// Centre, m.
+    pub x: Vec<Vector3>,
+    /// Velocity, m/s.
+    pub v: Vec<Vector3>,
+    /// Angular velocity, rad/s.
+    pub w: Vec<Vector3>,
+    /// Force of the last force stage, N.
+    pub f: Vec<Vector3>,
+    /// Torque of the last force stage, N m.
+    pub t: Vec<Vector3>,
+    /// Radius, m.
+    pub radius: Vec<Real>,
+    /// Mass, kg.
+    pub mass: Vec<Real>,
+}
+
+impl SphereSet {
+    /// Number of spheres.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Adds a sphere of radius `r` (m) and density `rho` (kg/m^3) at rest at `x`.
+    pub fn push(&mut self, x: Vector3, v: Vector3, w: Vector3, r: Real, rho: Real) {
+        self.x.push(x);
+        self.v.push(v);
+        self.w.push(w);
+        self.f.push(Vector3::zeros());
+        self.t.push(Vector3::zeros());
+        self.radius.push(r);
+        self.mass
+            .push(rho * 4.0 / 3.0 * std::f64::consts::PI * r * r * r);
+    }
+
+    /// Moment of inertia of sphere `i` about its centre, 2/5 m r^2.
+    #[inline]
+    pub fn inertia(&self, i: usize) -> Real {
+        0.4 * self.mass[i] * self.radius[i] * self.radius[i]
+    }
+
+    /// Translational kinetic energy, J.
+    pub fn translational_energy(&self) -> Real {
+        (0..self.len())
+            .map(|i| 0.5 * self.mass[i] * self.v[i].norm_squared())
+            .sum()
+    }
+
+    /// Rotational kinetic energy, J.
+    pub fn rotational_energy(&self) -> Real {
+        (0..self.len())
+            .map(|i| 0.5 * self.inertia(i) * self.w[i].norm_squared())
+            .sum()
+    }
+}
+
+/// Walls within reach of each sphere until the next neighbour build: bit k of entry i is set
+/// when wall k is closer than r_i + skin to sphere i.
+pub fn walls_within_reach(s: &SphereSet, walls: &[Wall], skin: Real) -> Vec<u8> {
+    s.x.par_iter()
+        .zip(s.radius.par_iter())
+        .map(|(x, r)| {
+            walls
+                .iter()
+                .enumerate()
+                .filter(|(_, w)| w.distance(x) < r + skin)
+                .fold(0u8, |m, (k, _)| m | (1 << k))
+        })
+        .collect()
+}
+
+/// Contact materials and walls of a sphere system.
+#[derive(Clone, Debug)]
+pub struct SphereInteractions {
+    /// Sphere against sphere.
+    pub sphere_sphere: MaterialPair,
+    /// Sphere against wall.
+    pub sphere_wall: MaterialPair,
+    /// The walls (at most [`MAX_WALLS`]).
+    pub walls: Vec<Wall>,
+    /// Gravitational acceleration, m/s^2.
+    pub gravity: Vector3,
+}
+
+/// Counts from one force stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ForceStats {
+    /// Sphere-sphere contacts (each pair once).
+    pub sphere_contacts: usize,
+    /// Sphere-wall contacts.
+    pub wall_contacts: usize,
+}
+
+/// Computes every sphere's force and torque, updating the tangential histories.
+/// `near_walls[i]` has bit k set when wall k may touch sphere i before the next neighbour
+/// build; other walls are skipped.
+pub fn compute_forces(
+    s: &mut SphereSet,
+    list: &mut NeighbourList,
+    wall_history: &mut [[Vector3; MAX_WALLS]],
+    near_walls: &[u8],
+    inter: &SphereInteractions,
+    dt: Real,
+) -> ForceStats {
+    let n = s.len();
+    let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
+    let offsets = &list.offsets;
+    let index = &list.index;
+    // Split the mutable outputs into disjoint per-chunk slices.
+    let mut tasks = Vec::with_capacity(n.div_ceil(CHUNK));
+    let (mut f_rest, mut t_rest) = (&mut s.f[..], &mut s.t[..]);
+    let mut h_rest = &mut list.history[..];
+    let mut wh_rest = &mut wall_history[..];
+    let mut i0 = 0;
+    while i0 < n {
+        let i1 = (i0 + CHUNK).min(n);
+        let (f, fr) = f_rest.split_at_mut(i1 - i0);
+        let (t, tr) = t_rest.split_at_mut(i1 - i0);
+        let (h, hr) = h_rest.split_at_mut(offsets[i1] - offsets[i0]);
+        let (wh, whr) = wh_rest.split_at_mut(i1 - i0);
+        f_rest = fr;
+        t_rest = tr;
+        h_rest = hr;
+        wh_rest = whr;
+        tasks.push((i0, f, t, h, wh));
+        i0 = i1;
+    }
+    tasks
+        .into_par_iter()
+        .map(|(i0, f, t, h, wh)| {
+            let mut stats = ForceStats::default();
+            let h_base = offsets[i0];
+            for k in 0..f.len() {
+                let i = i0 + k;
+                let (xi, vi, wi, ri, mi) = (x[i], v[i], w[i], radius[i], mass[i]);
+                let mut fi = inter.gravity * mi;
+                let mut ti = Vector3::zeros();
+                for slot in offsets[i]..offsets[i + 1] {
+                    let j = index[slot] as usize;
+                    let d = xi - x[j];
+                    let dist2 = d.norm_squared();
+                    let reach = ri + radius[j];
+                    let history = &mut h[slot - h_base];
+                    if dist2 >= reach * reach {
+                        *history = Vector3::zeros();
+                        continue;
+                    }
+                    let dist = dist2.sqrt();
+                    let normal = d / dist;
+                    let overlap = reach - dist;
+                    // Lever arms from each centre to the contact point.
+                    let (li, lj) = (ri - 0.5 * overlap, radius[j] - 0.5 * overlap);
+                    let v_rel = (vi - v[j]) - (wi * li + w[j] * lj).cross(&normal);
+                    let mj = mass[j];
+                    let g = ContactGeometry {
+                        normal,
+                        overlap,
+                        r_star: ri * radius[j] / reach,
+                        m_star: mi * mj / (mi + mj),
+                    };
+                    let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
+                    fi += c.force;
+                    ti += (-normal * li).cross(&c.force);
+                    if i < j {
+                        stats.sphere_contacts += 1;
+                    }
+                }
+                let mask = near_walls[i];
+                for (k_wall, wall) in inter.walls.iter().enumerate() {
+                    if mask & (1 << k_wall) == 0 {
+                        continue;
+                    }
+                    let history = &mut wh[k][k_wall];
+                    let dist = wall.distance(&xi);
+                    if dist >= ri {
+                        *history = Vector3::zeros();
+                        continue;
+                    }
+                    let overlap = ri - dist;
+                    let li = ri - overlap;
+                    let normal = wall.normal;
+                    let v_rel = vi - (wi * li).cross(&normal);
+                    let g = ContactGeometry {
+                        normal,
+                        overlap,
+                        r_star: ri,
+                        m_star: mi,
+                    };
+                    let c = contact_force(&inter.sphere_wall, &g, v_rel, history, dt);
+                    fi += c.force;
+                    ti += (-normal * li).cross(&c.force);
+                    stats.wall_contacts += 1;
+                }
+                f[k] = fi;
+                t[k] = ti;
+            }
+            stats
+        })
+        .reduce(ForceStats::default, |a, b| ForceStats {
+            sphere_contacts: a.sphere_contacts + b.sphere_contacts,
+            wall_contacts: a.wall_contacts + b.wall_contacts,
+        })
+}
+
+/// First half of a velocity-Verlet step: half kick with the current forces, then drift.
+/// Returns whether some sphere is now more than `skin`/2 from where the neighbour list was
+/// built (`built_at`; an empty slice means "rebuild").
+pub fn kick_drift(s: &mut SphereSet, dt: Real, built_at: &[Vector3], skin: Real) -> bool {
+    let half = 0.5 * dt;
+    let limit = 0.25 * skin * skin;
+    let have_list = built_at.len() == s.len();
+    let (f, t, mass, radius) = (&s.f, &s.t, &s.mass, &s.radius);
+    let moved_far =
+        s.x.par_chunks_mut(CHUNK)
+            .zip(s.v.par_chunks_mut(CHUNK))
+            .zip(s.w.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, ((x, v), w))| {
+                let mut far = false;
+                for k in 0..x.len() {
+                    let i = c * CHUNK + k;
+                    let inv_m = 1.0 / mass[i];
+                    v[k] += f[i] * (half * inv_m);
+                    w[k] += t[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
+                    x[k] += v[k] * dt;
+                    far |= have_list && (x[k] - built_at[i]).norm_squared() > limit;
+                }
+                far
+            })
+            .reduce(|| false, |a, b| a || b);
+    moved_far || !have_list
+}
+
+/// Spheres found in a bad state by [`kick_check`]: the lowest index with a non-finite
+/// position (where a NaN starts: its neighbours' forces turn NaN one stage later), and the
+/// lowest index with a non-finite or runaway velocity.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BadState {
+    /// Lowest index with a non-finite position.
+    pub position: Option<usize>,
+    /// Lowest index with a non-finite velocity or angular velocity, or a speed over the limit.
+    pub velocity: Option<usize>,
+}
+
+impl BadState {
+    fn merge(self, other: BadState) -> BadState {
+        let min = |a: Option<usize>, b: Option<usize>| match (a, b) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, None) => a,
+            (None, b) => b,
+        };
+        BadState {
+            position: min(self.position, other.position),
+            velocity: min(self.velocity, other.velocity),
+        }
+    }
+
+    /// Whether nothing was found.
+    pub fn is_ok(&self) -> bool {
+        self.position.is_none() && self.velocity.is_none()
+    }
+}
+
+/// Second half of a velocity-Verlet step: half kick with the new forces, and a check of every
+/// sphere's state against NaN and a runaway speed `speed_limit` (m/s).
+pub fn kick_check(s: &mut SphereSet, dt: Real, speed_limit: Real) -> BadState {
+    let half = 0.5 * dt;
+    let limit2 = speed_limit * speed_limit;
+    let (x, f, t, mass, radius) = (&s.x, &s.f, &s.t, &s.mass, &s.radius);
+    s.v.par_chunks_mut(CHUNK)
+        .zip(s.w.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(c, (v, w))| {
+            let mut bad = BadState::default();
+            for k in 0..v.len() {
+                let i = c * CHUNK + k;
+                let inv_m = 1.0 / mass[i];
+                v[k] += f[i] * (half * inv_m);
+                w[k] += t[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
+                if bad.position.is_none() && !x[i].sum().is_finite() {
+                    bad.position = Some(i);
+                }
+                // NaN fails every comparison: `!(a <= b)` catches it with the overflow.
+                let speed2 = v[k].norm_squared();
+                if bad.velocity.is_none() && !(speed2 <= limit2 && w[k].sum().is_finite()) {
+                    bad.velocity = Some(i);
+                }
+            }
+            bad
+        })
+        .reduce(BadState::default, BadState::merge)
+}

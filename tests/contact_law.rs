@@ -1,0 +1,249 @@
+//! The contact law (paper Eq. 5-7) on impacts with known answers:
+//! - normal restitution of a sphere-sphere and a sphere-wall impact is the e asked for
+//!   (0.5) within 2 %, for Hertz-Mindlin (Tsuji damping) and linear spring-dashpot;
+//! - an elastic (e = 1) Hertz impact lasts 2.868 (m*^2 / (R* Y*^2 v))^(1/5) within 5 %;
+//! - many elastic, frictionless collisions in a closed box keep the kinetic energy to 1 %;
+//! - the normal force is never attractive.
+
+use packice::dem::contact_law::{
+    ContactGeometry, DampingRule, Elastic, MaterialPair, StiffnessModel, contact_force,
+};
+use packice::dem::sphere_sim::SphereSim;
+use packice::dem::spheres::{SphereInteractions, SphereSet};
+use packice::dem::timestep::{hertz_contact_time, linear_contact_time, rayleigh_time};
+use packice::dem::walls::Wall;
+use packice::math::{Point3, Real, Vector3};
+
+const R: Real = 0.01;
+const RHO: Real = 917.0;
+const ICE: Elastic = Elastic {
+    youngs_modulus_pa: 2e8,
+    poisson_ratio: 0.3,
+};
+
+fn pair(model: StiffnessModel, e: Real, mu: Real) -> MaterialPair {
+    MaterialPair::new(model, ICE, ICE, mu, e, e, DampingRule::Calibrated)
+}
+
+fn linear() -> StiffnessModel {
+    StiffnessModel::Linear {
+        normal_n_per_m: 2.0e4,
+        tangential_n_per_m: 2.0e4 * 2.0 / 7.0,
+    }
+}
+
+fn sim(spheres: SphereSet, pair: MaterialPair, walls: Vec<Wall>, dt: Real) -> SphereSim {
+    let inter = SphereInteractions {
+        sphere_sphere: pair,
+        sphere_wall: pair,
+        walls,
+        gravity: Vector3::zeros(),
+    };
+    SphereSim::new(spheres, inter, 0.002, dt)
+}
+
+/// Two spheres approaching head-on at +-v/2: returns (restitution, contact duration).
+fn head_on(pair: MaterialPair, v: Real, dt: Real) -> (Real, Real) {
+    let mut s = SphereSet::default();
+    s.push(
+        Vector3::new(-R - 1e-4, 0.0, 0.0),
+        Vector3::new(0.5 * v, 0.0, 0.0),
+        Vector3::zeros(),
+        R,
+        RHO,
+    );
+    s.push(
+        Vector3::new(R + 1e-4, 0.0, 0.0),
+        Vector3::new(-0.5 * v, 0.0, 0.0),
+        Vector3::zeros(),
+        R,
+        RHO,
+    );
+    let mut sim = sim(s, pair, vec![], dt);
+    let mut in_contact = 0usize;
+    for _ in 0..200_000 {
+        sim.step().unwrap();
+        let gap = (sim.spheres.x[1] - sim.spheres.x[0]).norm() - 2.0 * R;
+        if gap < 0.0 {
+            in_contact += 1;
+        } else if in_contact > 0 {
+            break;
+        }
+    }
+    let v_after = sim.spheres.v[1].x - sim.spheres.v[0].x;
+    (v_after / v, in_contact as Real * dt)
+}
+
+/// A sphere hitting the floor at speed v: restitution.
+fn on_floor(pair: MaterialPair, v: Real, dt: Real) -> Real {
+    let mut s = SphereSet::default();
+    s.push(
+        Vector3::new(0.0, 0.0, R + 1e-4),
+        Vector3::new(0.0, 0.0, -v),
+        Vector3::zeros(),
+        R,
+        RHO,
+    );
+    let floor = Wall {
+        point: Point3::origin(),
+        normal: Vector3::z(),
+    };
+    let mut sim = sim(s, pair, vec![floor], dt);
+    let mut touched = false;
+    for _ in 0..200_000 {
+        sim.step().unwrap();
+        let gap = sim.spheres.x[0].z - R;
+        touched |= gap < 0.0;
+        if touched && gap > 0.0 {
+            break;
+        }
+    }
+    sim.spheres.v[0].z / v
+}
+
+#[test]
+fn restitution_of_sphere_sphere_and_sphere_wall_impacts_is_within_2_percent() {
+    let dt = 0.02 * rayleigh_time(R, RHO, ICE.youngs_modulus_pa, ICE.poisson_ratio);
+    for model in [StiffnessModel::HertzMindlin, linear()] {
+        for v in [0.1, 1.0, 3.0] {
+            let p = pair(model, 0.5, 0.0);
+            let (e, _) = head_on(p, v, dt);
+            assert!(
+                (e - 0.5).abs() <= 0.01,
+                "{model:?}, v = {v}: sphere-sphere e = {e}"
+            );
+            let e_wall = on_floor(p, v, dt);
+            assert!(
+                (e_wall - 0.5).abs() <= 0.01,
+                "{model:?}, v = {v}: sphere-wall e = {e_wall}"
+            );
+        }
+    }
+}
+
+#[test]
+fn textbook_tsuji_damping_rebounds_livelier_than_asked() {
+    // The LIGGGHTS-compatible rule: e = 0.5 asked, about 0.55 obtained with Hertz springs.
+    let dt = 0.02 * rayleigh_time(R, RHO, ICE.youngs_modulus_pa, ICE.poisson_ratio);
+    let p = MaterialPair::new(
+        StiffnessModel::HertzMindlin,
+        ICE,
+        ICE,
+        0.0,
+        0.5,
+        0.5,
+        DampingRule::Tsuji,
+    );
+    let (e, _) = head_on(p, 1.0, dt);
+    assert!(e > 0.53 && e < 0.57, "e = {e}");
+    assert!((p.normal_restitution() - e).abs() < 0.005);
+}
+
+#[test]
+fn elastic_hertz_impact_lasts_as_long_as_theory_says() {
+    let dt = 0.01 * rayleigh_time(R, RHO, ICE.youngs_modulus_pa, ICE.poisson_ratio);
+    let p = pair(StiffnessModel::HertzMindlin, 1.0, 0.0);
+    let m = RHO * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
+    for v in [0.2, 2.0] {
+        let (e, duration) = head_on(p, v, dt);
+        assert!((e - 1.0).abs() < 1e-3, "elastic impact e = {e}");
+        let theory = hertz_contact_time(0.5 * m, 0.5 * R, p.y_star, v);
+        assert!(
+            ((duration - theory) / theory).abs() < 0.05,
+            "v = {v}: contact lasted {duration:e} s, theory {theory:e} s"
+        );
+    }
+    // And the linear contact lasts pi sqrt(m*/k).
+    let (_, duration) = head_on(pair(linear(), 1.0, 0.0), 1.0, dt);
+    let theory = linear_contact_time(0.5 * m, 2.0e4);
+    assert!(
+        ((duration - theory) / theory).abs() < 0.05,
+        "{duration:e} vs {theory:e}"
+    );
+}
+
+#[test]
+fn elastic_frictionless_collisions_in_a_box_keep_the_kinetic_energy() {
+    // 6 x 6 x 6 spheres with random velocities in a closed box, e = 1, mu = 0: hundreds of
+    // sphere-sphere and wall collisions; kinetic energy must stay within 1 %.
+    let mut s = SphereSet::default();
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
+    };
+    let spacing = 3.0 * R;
+    for i in 0..6 {
+        for j in 0..6 {
+            for k in 0..6 {
+                let x = Vector3::new(i as Real, j as Real, k as Real) * spacing
+                    + Vector3::repeat(2.0 * R);
+                let v = Vector3::new(rnd(), rnd(), rnd());
+                s.push(x, v, Vector3::zeros(), R, RHO);
+            }
+        }
+    }
+    let side = 6.0 * spacing + 2.0 * R;
+    let mut walls = Wall::open_box(Point3::origin(), Point3::new(side, side, side));
+    walls.push(Wall {
+        point: Point3::new(side, side, side),
+        normal: -Vector3::z(),
+    });
+    let p = pair(StiffnessModel::HertzMindlin, 1.0, 0.0);
+    let dt = 0.05 * rayleigh_time(R, RHO, ICE.youngs_modulus_pa, ICE.poisson_ratio);
+    let mut sim = sim(s, p, walls, dt);
+    let e0 = sim.spheres.translational_energy() + sim.spheres.rotational_energy();
+    let mut collisions = 0;
+    for _ in 0..20_000 {
+        sim.step().unwrap();
+        collisions += sim.stats.sphere_contacts;
+    }
+    let e1 = sim.spheres.translational_energy() + sim.spheres.rotational_energy();
+    assert!(collisions > 1000, "only {collisions} contact-steps");
+    assert!(((e1 - e0) / e0).abs() < 0.01, "kinetic energy {e0} -> {e1}");
+}
+
+#[test]
+fn normal_force_is_never_attractive() {
+    // Separating fast at a tiny overlap: the damping term would pull, the law gives zero.
+    let p = pair(StiffnessModel::HertzMindlin, 0.1, 0.5);
+    let g = ContactGeometry {
+        normal: Vector3::x(),
+        overlap: 1e-9,
+        r_star: 0.5 * R,
+        m_star: 1e-3,
+    };
+    let mut history = Vector3::zeros();
+    let c = contact_force(&p, &g, Vector3::new(5.0, 0.0, 0.0), &mut history, 1e-6);
+    assert_eq!(c.normal_n, 0.0);
+    assert!(c.force.x >= 0.0);
+}
+
+#[test]
+fn tangential_force_is_capped_by_coulomb_friction() {
+    let p = pair(StiffnessModel::HertzMindlin, 0.5, 0.4);
+    let g = ContactGeometry {
+        normal: Vector3::z(),
+        overlap: 1e-5,
+        r_star: 0.5 * R,
+        m_star: 1e-3,
+    };
+    let mut history = Vector3::zeros();
+    let mut last = None;
+    for _ in 0..1000 {
+        last = Some(contact_force(
+            &p,
+            &g,
+            Vector3::new(1.0, 0.0, 0.0),
+            &mut history,
+            1e-5,
+        ));
+    }
+    let c = last.unwrap();
+    let tangential = (c.force - Vector3::z() * c.force.z).norm();
+    assert!(c.sliding);
+    assert!((tangential - 0.4 * c.normal_n).abs() < 1e-9 * c.normal_n);
+    assert!(c.force.x < 0.0, "friction opposes the sliding");
+}
