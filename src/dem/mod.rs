@@ -2,8 +2,11 @@
 //! integration and time-step limits. Each step runs, in order: neighbour-list check (broad
 //! phase) -> contact forces (narrow phase and contact law, one pass) -> integration.
 
+pub mod bodies;
 pub mod contact_law;
 pub mod counters;
+pub mod floes;
+pub mod hull_contact;
 pub mod neighbours;
 pub mod sphere_sim;
 pub mod spheres;

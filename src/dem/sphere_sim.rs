@@ -15,9 +15,11 @@ use crate::math::{Real, Vector3};
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum Blowup {
     /// A state became NaN or infinite.
-    #[error("sphere {index}: {quantity} is not finite at t = {time_s} s (step {step})")]
+    #[error("{body} {index}: {quantity} is not finite at t = {time_s} s (step {step})")]
     NotFinite {
-        /// The sphere.
+        /// What kind of body ("sphere", "floe").
+        body: &'static str,
+        /// Its index.
         index: usize,
         /// Which quantity.
         quantity: &'static str,
@@ -28,11 +30,13 @@ pub enum Blowup {
     },
     /// A sphere moves faster than the runaway limit.
     #[error(
-        "sphere {index}: speed {speed_mps:.3e} m/s exceeds the runaway limit {limit_mps} m/s at \
+        "{body} {index}: speed {speed_mps:.3e} m/s exceeds the runaway limit {limit_mps} m/s at \
          t = {time_s} s (step {step}); the time step is probably too large"
     )]
     Runaway {
-        /// The sphere.
+        /// What kind of body ("sphere", "floe").
+        body: &'static str,
+        /// Its index.
         index: usize,
         /// Its speed, m/s.
         speed_mps: Real,
@@ -205,12 +209,14 @@ impl SphereSim {
         };
         Err(match quantity {
             Some(quantity) => Blowup::NotFinite {
+                body: "sphere",
                 index,
                 quantity,
                 time_s,
                 step,
             },
             None => Blowup::Runaway {
+                body: "sphere",
                 index,
                 speed_mps: s.v[index].norm(),
                 limit_mps: RUNAWAY_SPEED_MPS,

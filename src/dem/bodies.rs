@@ -1,0 +1,159 @@
+//! Rigid bodies (the floes and, later, the ship): state, plate inertia and a symplectic
+//! integrator for anisotropic inertia.
+//!
+//! Translation is velocity Verlet. Rotation is the splitting of Dullweber, Leimkuhler and
+//! McLachlan (1997, "Symplectic splitting methods for rigid body molecular dynamics", J. Chem.
+//! Phys. 107): the torque kicks the world-frame angular momentum L by half steps, and the free
+//! rotation in between is composed of exact rotations about the principal axes in the order
+//! x(dt/2) y(dt/2) z(dt) y(dt/2) x(dt/2). Each partial rotation is the exact flow of one term
+//! of the kinetic energy, so the scheme is symplectic and time-reversible, conserves |L|
+//! exactly and the energy of a torque-free body to O(dt^2) without drift. A thin plate's
+//! principal moments differ by up to (a^2 + b^2)/(b^2 + h^2), which makes the explicit Euler
+//! equations (angular velocity Verlet) drift in energy; the splitting does not.
+
+use rayon::prelude::*;
+
+use crate::math::{Real, Rotation, Vector3};
+
+/// Bodies handled per parallel task.
+const CHUNK: usize = 256;
+
+/// Rigid bodies as a struct of arrays.
+#[derive(Clone, Debug, Default)]
+pub struct BodySet {
+    /// Centre of mass, m.
+    pub x: Vec<Vector3>,
+    /// Orientation (body to world).
+    pub q: Vec<Rotation>,
+    /// Velocity of the centre of mass, m/s.
+    pub v: Vec<Vector3>,
+    /// Angular momentum in the world frame, kg m^2/s.
+    pub l: Vec<Vector3>,
+    /// Angular velocity in the world frame (derived from L and the pose), rad/s.
+    pub w: Vec<Vector3>,
+    /// Mass, kg.
+    pub mass: Vec<Real>,
+    /// Principal moments of inertia about the body axes, kg m^2.
+    pub inertia: Vec<Vector3>,
+    /// Force of the last force stage, N.
+    pub f: Vec<Vector3>,
+    /// Torque about the centre of mass of the last force stage, N m.
+    pub t: Vec<Vector3>,
+}
+
+/// Principal moments of a box a x b x h (along body x, y, z) of mass m, kg m^2.
+pub fn box_inertia(mass: Real, a: Real, b: Real, h: Real) -> Vector3 {
+    Vector3::new(
+        mass * (b * b + h * h) / 12.0,
+        mass * (a * a + h * h) / 12.0,
+        mass * (a * a + b * b) / 12.0,
+    )
+}
+
+impl BodySet {
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Adds a body and returns its index.
+    pub fn push(
+        &mut self,
+        x: Vector3,
+        q: Rotation,
+        v: Vector3,
+        w: Vector3,
+        mass: Real,
+        inertia: Vector3,
+    ) -> usize {
+        let w_body = q.inverse_transform_vector(&w);
+        let l = q.transform_vector(&w_body.component_mul(&inertia));
+        self.x.push(x);
+        self.q.push(q);
+        self.v.push(v);
+        self.l.push(l);
+        self.w.push(w);
+        self.mass.push(mass);
+        self.inertia.push(inertia);
+        self.f.push(Vector3::zeros());
+        self.t.push(Vector3::zeros());
+        self.len() - 1
+    }
+
+    /// Translational kinetic energy, J.
+    pub fn translational_energy(&self) -> Real {
+        (0..self.len())
+            .map(|i| 0.5 * self.mass[i] * self.v[i].norm_squared())
+            .sum()
+    }
+
+    /// Rotational kinetic energy, J.
+    pub fn rotational_energy(&self) -> Real {
+        (0..self.len())
+            .map(|i| 0.5 * self.w[i].dot(&self.l[i]))
+            .sum()
+    }
+}
+
+/// Half a kick: v += f/m dt_half, L += t dt_half.
+pub fn kick(b: &mut BodySet, dt_half: Real) {
+    let (f, t, mass) = (&b.f, &b.t, &b.mass);
+    b.v.par_chunks_mut(CHUNK)
+        .zip(b.l.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, (v, l))| {
+            for k in 0..v.len() {
+                let i = c * CHUNK + k;
+                v[k] += f[i] * (dt_half / mass[i]);
+                l[k] += t[i] * dt_half;
+            }
+        });
+}
+
+/// The free flight of a step: translation at constant velocity and torque-free rotation by
+/// the symmetric principal-axis splitting; updates the world angular velocity.
+pub fn drift(b: &mut BodySet, dt: Real) {
+    let (v, l, inertia) = (&b.v, &b.l, &b.inertia);
+    b.x.par_chunks_mut(CHUNK)
+        .zip(b.q.par_chunks_mut(CHUNK))
+        .zip(b.w.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, ((x, q), w))| {
+            for k in 0..x.len() {
+                let i = c * CHUNK + k;
+                x[k] += v[i] * dt;
+                let (q_new, w_new) = free_rotation(q[k], l[i], inertia[i], dt);
+                q[k] = q_new;
+                w[k] = w_new;
+            }
+        });
+}
+
+/// Torque-free rotation of a body with world angular momentum `l` and principal moments
+/// `inertia` over `dt`: the new orientation and world angular velocity.
+pub fn free_rotation(q: Rotation, l: Vector3, inertia: Vector3, dt: Real) -> (Rotation, Vector3) {
+    let mut lb = q.inverse_transform_vector(&l);
+    let mut q = q;
+    for (axis, tau) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
+        let phi = tau * dt * lb[axis] / inertia[axis];
+        if phi == 0.0 {
+            continue;
+        }
+        let unit = match axis {
+            0 => Vector3::x_axis(),
+            1 => Vector3::y_axis(),
+            _ => Vector3::z_axis(),
+        };
+        let r = Rotation::from_axis_angle(&unit, phi);
+        q *= r;
+        lb = r.inverse_transform_vector(&lb);
+    }
+    let q = Rotation::new_normalize(q.into_inner());
+    let w = q.transform_vector(&lb.component_div(&inertia));
+    (q, w)
+}

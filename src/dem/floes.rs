@@ -1,0 +1,354 @@
+//! Ice floes as rigid bodies made of spheres (the paper's composite particle, its Fig. 2): a
+//! clump of spheres of diameter h filling the a x b x h plate, with no contacts inside a
+//! clump. The plate's true mass and inertia are used, not the spheres' (which overlap).
+//!
+//! One step, as data flowing one way:
+//! 1. half kick and drift of the bodies (velocity Verlet, principal-axis rotation splitting);
+//! 2. sphere states from the bodies' poses;
+//! 3. broad phase: the Verlet list, rebuilt when a sphere moved half the skin;
+//! 4. narrow phase and contact law: sphere-sphere, sphere-wall and sphere-hull contacts;
+//! 5. the spheres' forces and torques summed per body, with gravity and the external
+//!    (fluid) forces;
+//! 6. second half kick, then the NaN and runaway checks.
+
+use rayon::prelude::*;
+
+use super::bodies::{BodySet, box_inertia, drift, kick};
+use super::counters::{Stage, StageSeconds};
+use super::hull_contact::{MeshCollider, add_mesh_forces};
+use super::neighbours::NeighbourList;
+use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS};
+use super::spheres::{
+    ForceStats, SphereInteractions, SphereSet, compute_forces, walls_within_reach,
+};
+use super::walls::MAX_WALLS;
+use crate::math::{Real, Rotation, Vector3};
+
+/// Body-frame centres of the spheres (diameter h) filling an a x b x h plate: ceil(a/h) by
+/// ceil(b/h) spheres in one layer, the outer ones touching the plate's edges.
+pub fn composite_offsets(a: Real, b: Real, h: Real) -> Vec<Vector3> {
+    let line = |side: Real| -> Vec<Real> {
+        let n = ((side / h) - 1e-9).ceil().max(1.0) as usize;
+        if n == 1 {
+            return vec![0.0];
+        }
+        let span = side - h;
+        (0..n)
+            .map(|k| -0.5 * span + span * k as Real / (n - 1) as Real)
+            .collect()
+    };
+    let (xs, ys) = (line(a), line(b));
+    ys.iter()
+        .flat_map(|&y| xs.iter().map(move |&x| Vector3::new(x, y, 0.0)))
+        .collect()
+}
+
+/// External forces on the bodies (the fluid), added at step 5.
+pub trait ExternalForces: Sync {
+    /// Adds force and torque (about the centre of mass) on body `i` at time `t`.
+    fn add(&self, bodies: &BodySet, i: usize, t: Real, force: &mut Vector3, torque: &mut Vector3);
+}
+
+/// No external forces (dry DEM).
+impl ExternalForces for () {
+    fn add(&self, _: &BodySet, _: usize, _: Real, _: &mut Vector3, _: &mut Vector3) {}
+}
+
+/// A floe field, walls and optionally a hull.
+pub struct FloeSim {
+    /// The floes.
+    pub bodies: BodySet,
+    /// Floe size (a, b, h) of each body, m.
+    pub size: Vec<Vector3>,
+    /// First sphere of each body (one more entry than bodies).
+    pub body_spheres: Vec<usize>,
+    /// Owning body of each sphere.
+    pub sphere_body: Vec<u32>,
+    /// Body-frame centre of each sphere.
+    pub sphere_offset: Vec<Vector3>,
+    /// World state of the spheres (mass: the owning body's, for the effective mass).
+    pub spheres: SphereSet,
+    /// Materials and walls (gravity acts on the bodies, not here).
+    pub interactions: SphereInteractions,
+    /// Gravity, m/s^2.
+    pub gravity: Vector3,
+    /// The hull, if any.
+    pub hull: Option<MeshCollider>,
+    /// Broad phase and sphere-sphere history.
+    pub list: NeighbourList,
+    wall_history: Vec<[Vector3; MAX_WALLS]>,
+    near_walls: Vec<u8>,
+    hull_history: Vec<Vector3>,
+    /// Force of the floes on the hull in the last step, N.
+    pub hull_force: Vector3,
+    /// Its moment about the hull frame's origin, N m.
+    pub hull_moment: Vector3,
+    /// Sphere-hull contacts in the last step.
+    pub hull_contacts: usize,
+    /// Counts of the last force stage.
+    pub stats: ForceStats,
+    /// Time step, s.
+    pub dt: Real,
+    /// Simulated time, s.
+    pub time: Real,
+    /// Steps taken.
+    pub steps: usize,
+    /// Wall time per stage.
+    pub seconds: StageSeconds,
+}
+
+/// Builds a [`FloeSim`] floe by floe.
+pub struct FloeSimBuilder {
+    bodies: BodySet,
+    size: Vec<Vector3>,
+    offsets: Vec<Vec<Vector3>>,
+}
+
+impl Default for FloeSimBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl FloeSimBuilder {
+    /// No floes yet.
+    pub fn new() -> Self {
+        FloeSimBuilder {
+            bodies: BodySet::default(),
+            size: Vec::new(),
+            offsets: Vec::new(),
+        }
+    }
+
+    /// Adds an a x b x h floe of density rho (kg/m^3) at `x`, oriented by `q`, moving with
+    /// `v` and spinning with `w`; returns its index.
+    #[allow(clippy::too_many_arguments)]
+    pub fn floe(
+        &mut self,
+        x: Vector3,
+        q: Rotation,
+        v: Vector3,
+        w: Vector3,
+        size: Vector3,
+        rho: Real,
+    ) -> usize {
+        let mass = rho * size.x * size.y * size.z;
+        let inertia = box_inertia(mass, size.x, size.y, size.z);
+        self.size.push(size);
+        self.offsets.push(composite_offsets(size.x, size.y, size.z));
+        self.bodies.push(x, q, v, w, mass, inertia)
+    }
+
+    /// The system, with its first forces computed.
+    pub fn build(
+        self,
+        interactions: SphereInteractions,
+        gravity: Vector3,
+        hull: Option<MeshCollider>,
+        skin: Real,
+        dt: Real,
+    ) -> FloeSim {
+        let mut body_spheres = vec![0];
+        let mut sphere_body = Vec::new();
+        let mut sphere_offset = Vec::new();
+        let mut spheres = SphereSet::default();
+        for (b, offs) in self.offsets.iter().enumerate() {
+            let r = 0.5 * self.size[b].z;
+            for o in offs {
+                sphere_body.push(b as u32);
+                sphere_offset.push(*o);
+                spheres.push(Vector3::zeros(), Vector3::zeros(), Vector3::zeros(), r, 1.0);
+            }
+            body_spheres.push(sphere_offset.len());
+        }
+        let n = spheres.len();
+        let mut sim = FloeSim {
+            bodies: self.bodies,
+            size: self.size,
+            body_spheres,
+            sphere_body,
+            sphere_offset,
+            spheres,
+            interactions: SphereInteractions {
+                gravity: Vector3::zeros(),
+                ..interactions
+            },
+            gravity,
+            hull,
+            list: NeighbourList::new(skin),
+            wall_history: vec![[Vector3::zeros(); MAX_WALLS]; n],
+            near_walls: Vec::new(),
+            hull_history: vec![Vector3::zeros(); n],
+            hull_force: Vector3::zeros(),
+            hull_moment: Vector3::zeros(),
+            hull_contacts: 0,
+            stats: ForceStats::default(),
+            dt,
+            time: 0.0,
+            steps: 0,
+            seconds: StageSeconds::default(),
+        };
+        sim.update_spheres();
+        sim.rebuild();
+        sim.forces(&(), 0.0);
+        sim
+    }
+}
+
+impl FloeSim {
+    fn update_spheres(&mut self) {
+        let b = &self.bodies;
+        let (sphere_body, sphere_offset) = (&self.sphere_body, &self.sphere_offset);
+        let s = &mut self.spheres;
+        s.x.par_iter_mut()
+            .zip(s.v.par_iter_mut())
+            .zip(s.w.par_iter_mut())
+            .zip(s.mass.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((x, v), w), m))| {
+                let k = sphere_body[i] as usize;
+                let arm = b.q[k] * sphere_offset[i];
+                *x = b.x[k] + arm;
+                *v = b.v[k] + b.w[k].cross(&arm);
+                *w = b.w[k];
+                *m = b.mass[k];
+            });
+    }
+
+    fn rebuild(&mut self) {
+        let sphere_body = &self.sphere_body;
+        self.list
+            .rebuild(&self.spheres.x, &self.spheres.radius, |i, j| {
+                sphere_body[i] == sphere_body[j]
+            });
+        self.near_walls =
+            walls_within_reach(&self.spheres, &self.interactions.walls, self.list.skin);
+    }
+
+    /// Steps 4 and 5: contact forces on the spheres, summed per body with gravity and the
+    /// external forces.
+    fn forces(&mut self, external: &dyn ExternalForces, dt: Real) {
+        self.stats = compute_forces(
+            &mut self.spheres,
+            &mut self.list,
+            &mut self.wall_history,
+            &self.near_walls,
+            &self.interactions,
+            dt,
+        );
+        if let Some(hull) = &self.hull {
+            let (f, m, n) = add_mesh_forces(&mut self.spheres, &mut self.hull_history, hull, dt);
+            self.hull_force = f;
+            self.hull_moment = m;
+            self.hull_contacts = n;
+        }
+        let s = &self.spheres;
+        let (body_spheres, gravity, time) = (&self.body_spheres, self.gravity, self.time);
+        let bodies = &self.bodies;
+        let sums: Vec<(Vector3, Vector3)> = (0..bodies.len())
+            .into_par_iter()
+            .map(|k| {
+                let mut force = gravity * bodies.mass[k];
+                let mut torque = Vector3::zeros();
+                for i in body_spheres[k]..body_spheres[k + 1] {
+                    force += s.f[i];
+                    torque += s.t[i] + (s.x[i] - bodies.x[k]).cross(&s.f[i]);
+                }
+                external.add(bodies, k, time, &mut force, &mut torque);
+                (force, torque)
+            })
+            .collect();
+        for (k, (f, t)) in sums.into_iter().enumerate() {
+            self.bodies.f[k] = f;
+            self.bodies.t[k] = t;
+        }
+    }
+
+    /// One step with external forces `external`.
+    pub fn step_with(&mut self, external: &dyn ExternalForces) -> Result<(), Blowup> {
+        let dt = self.dt;
+        let mut seconds = self.seconds;
+        seconds.time(Stage::Integrate, || {
+            kick(&mut self.bodies, 0.5 * dt);
+            drift(&mut self.bodies, dt);
+            self.update_spheres();
+        });
+        seconds.time(Stage::BroadPhase, || {
+            if self.list.needs_rebuild(&self.spheres.x) {
+                self.rebuild();
+            }
+        });
+        self.time += dt;
+        seconds.time(Stage::Forces, || self.forces(external, dt));
+        seconds.time(Stage::Integrate, || kick(&mut self.bodies, 0.5 * dt));
+        self.steps += 1;
+        let result = seconds.time(Stage::Checks, || self.check());
+        self.seconds = seconds;
+        result
+    }
+
+    /// One step without external forces.
+    pub fn step(&mut self) -> Result<(), Blowup> {
+        self.step_with(&())
+    }
+
+    /// Runs `n` steps without external forces.
+    pub fn run(&mut self, n: usize) -> Result<(), Blowup> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    fn check(&self) -> Result<(), Blowup> {
+        let b = &self.bodies;
+        let limit2 = RUNAWAY_SPEED_MPS * RUNAWAY_SPEED_MPS;
+        let bad = (0..b.len()).into_par_iter().find_first(|&i| {
+            !(b.x[i].sum().is_finite()
+                && b.l[i].sum().is_finite()
+                && b.v[i].norm_squared() <= limit2)
+        });
+        let Some(index) = bad else { return Ok(()) };
+        let (time_s, step) = (self.time, self.steps);
+        if !b.x[index].sum().is_finite() {
+            return Err(Blowup::NotFinite {
+                body: "floe",
+                index,
+                quantity: "floe position",
+                time_s,
+                step,
+            });
+        }
+        if !b.l[index].sum().is_finite() {
+            return Err(Blowup::NotFinite {
+                body: "floe",
+                index,
+                quantity: "floe angular momentum",
+                time_s,
+                step,
+            });
+        }
+        if !b.v[index].sum().is_finite() {
+            return Err(Blowup::NotFinite {
+                body: "floe",
+                index,
+                quantity: "floe velocity",
+                time_s,
+                step,
+            });
+        }
+        Err(Blowup::Runaway {
+            body: "floe",
+            index,
+            speed_mps: b.v[index].norm(),
+            limit_mps: RUNAWAY_SPEED_MPS,
+            time_s,
+            step,
+        })
+    }
+
+    /// Total kinetic energy of the floes, J.
+    pub fn kinetic_energy(&self) -> Real {
+        self.bodies.translational_energy() + self.bodies.rotational_energy()
+    }
+}

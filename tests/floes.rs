@@ -1,0 +1,223 @@
+//! Composite floes (rigid clumps of spheres, the plate's mass and inertia) on analytic cases:
+//! - a floe on a plane inclined at theta (the plane a closed triangle mesh, as the hull is)
+//!   stays put when tan(theta) < mu and slides with a = g (sin theta - mu cos theta) when
+//!   tan(theta) > mu, for mu = 0.1 and 0.4;
+//! - a resting pile of floes stays at rest;
+//! - a run is bit-identical on 1 and 2 threads.
+
+use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+use packice::dem::floes::{FloeSim, FloeSimBuilder};
+use packice::dem::hull_contact::MeshCollider;
+use packice::dem::spheres::SphereInteractions;
+use packice::dem::walls::Wall;
+use packice::hull::{HullMesh, Offsets};
+use packice::math::{Point3, Pose, Real, Rotation, Vector3};
+
+const G: Real = 9.81;
+const ICE: Elastic = Elastic {
+    youngs_modulus_pa: 2e8,
+    poisson_ratio: 0.3,
+};
+const RIGID: Elastic = Elastic {
+    youngs_modulus_pa: Real::INFINITY,
+    poisson_ratio: 0.3,
+};
+
+fn pair(a: Elastic, b: Elastic, mu: Real) -> MaterialPair {
+    MaterialPair::new(
+        StiffnessModel::HertzMindlin,
+        a,
+        b,
+        mu,
+        0.5,
+        0.5,
+        DampingRule::Calibrated,
+    )
+}
+
+/// A closed slab, 3 m x 1 m x 0.1 m, whose top face is z = 0 in its own frame.
+fn slab() -> HullMesh {
+    let station = |x: Real| {
+        [-0.1, -0.05, 0.0]
+            .iter()
+            .map(|&z| Point3::new(x, 0.5, z))
+            .collect()
+    };
+    Offsets {
+        points: vec![station(-1.5), station(1.5)],
+    }
+    .to_mesh()
+}
+
+/// Distance slid down a plane at `theta` (rad) with friction `mu` in `t` seconds, after
+/// 0.05 s of settling on it.
+fn slide(theta: Real, mu: Real, t: Real) -> Real {
+    let tilt = Rotation::from_axis_angle(&Vector3::y_axis(), theta);
+    let pose = Pose::from_parts(Vector3::zeros().into(), tilt);
+    let collider = MeshCollider::new(&slab(), pose, pair(ICE, RIGID, mu)).unwrap();
+    let (a, b, h) = (0.1, 0.1, 0.02);
+    let mut builder = FloeSimBuilder::new();
+    let centre = tilt * Vector3::new(0.0, 0.0, 0.5 * h);
+    builder.floe(
+        centre,
+        tilt,
+        Vector3::zeros(),
+        Vector3::zeros(),
+        Vector3::new(a, b, h),
+        917.0,
+    );
+    let inter = SphereInteractions {
+        sphere_sphere: pair(ICE, ICE, 0.1),
+        sphere_wall: pair(ICE, ICE, 0.1),
+        walls: vec![],
+        gravity: Vector3::zeros(),
+    };
+    let dt = 2e-5;
+    let mut sim = builder.build(inter, Vector3::new(0.0, 0.0, -G), Some(collider), 0.002, dt);
+    sim.run((0.05 / dt) as usize).unwrap();
+    let x0 = sim.bodies.x[0];
+    sim.run((t / dt) as usize).unwrap();
+    let down = tilt * Vector3::x();
+    (sim.bodies.x[0] - x0).dot(&down)
+}
+
+#[test]
+fn floe_on_a_slope_slides_iff_tan_theta_exceeds_mu() {
+    let t = 0.5;
+    for mu in [0.1_f64, 0.4] {
+        let critical = mu.atan();
+        let below = critical - 3f64.to_radians();
+        let held = slide(below, mu, t);
+        assert!(
+            held.abs() < 1e-4,
+            "mu = {mu}, {:.1} deg: moved {held} m",
+            below.to_degrees()
+        );
+        let above = critical + 5f64.to_radians();
+        let slid = slide(above, mu, t);
+        let a = G * (above.sin() - mu * above.cos());
+        // Sliding from (nearly) rest after the settling: s = v0 t + a t^2 / 2 with v0 ~ a * 0.05.
+        let expected = 0.5 * a * (t + 0.05).powi(2) - 0.5 * a * 0.05_f64.powi(2);
+        assert!(
+            ((slid - expected) / expected).abs() < 0.05,
+            "mu = {mu}, {:.1} deg: slid {slid} m, expected {expected} m",
+            above.to_degrees()
+        );
+    }
+}
+
+fn floor_box() -> Vec<Wall> {
+    Wall::open_box(Point3::new(-1.0, -1.0, 0.0), Point3::new(1.0, 1.0, 1.0))
+}
+
+fn ice_interactions() -> SphereInteractions {
+    SphereInteractions {
+        sphere_sphere: pair(ICE, ICE, 0.1),
+        sphere_wall: pair(ICE, RIGID, 0.4),
+        walls: floor_box(),
+        gravity: Vector3::zeros(),
+    }
+}
+
+#[test]
+fn resting_pile_stays_at_rest() {
+    let h = 0.02;
+    let size = Vector3::new(0.1, 0.1, h);
+    let mut b = FloeSimBuilder::new();
+    for i in 0..3 {
+        for j in 0..3 {
+            let x = Vector3::new(0.1 * i as Real, 0.1 * j as Real, 0.5 * h);
+            b.floe(
+                x,
+                Rotation::identity(),
+                Vector3::zeros(),
+                Vector3::zeros(),
+                size,
+                917.0,
+            );
+        }
+    }
+    for i in 0..2 {
+        for j in 0..2 {
+            let x = Vector3::new(0.05 + 0.1 * i as Real, 0.05 + 0.1 * j as Real, 1.5 * h);
+            b.floe(
+                x,
+                Rotation::identity(),
+                Vector3::zeros(),
+                Vector3::zeros(),
+                size,
+                917.0,
+            );
+        }
+    }
+    let dt = 2e-5;
+    let mut sim: FloeSim = b.build(
+        ice_interactions(),
+        Vector3::new(0.0, 0.0, -G),
+        None,
+        0.002,
+        dt,
+    );
+    sim.run((0.3 / dt) as usize).unwrap();
+    let x0 = sim.bodies.x.clone();
+    sim.run((0.5 / dt) as usize).unwrap();
+    for (k, (a, b)) in x0.iter().zip(&sim.bodies.x).enumerate() {
+        assert!((a - b).norm() < 1e-5, "floe {k} moved {} m", (a - b).norm());
+        assert!(
+            sim.bodies.v[k].norm() < 1e-4,
+            "floe {k} moves at {}",
+            sim.bodies.v[k].norm()
+        );
+    }
+}
+
+#[test]
+fn floes_run_bit_identically_on_one_and_two_threads() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut b = FloeSimBuilder::new();
+            for k in 0..60 {
+                let (i, j) = (k % 10, k / 10);
+                let x = Vector3::new(
+                    -0.6 + 0.13 * i as Real,
+                    -0.4 + 0.13 * j as Real,
+                    0.05 + 0.01 * (k % 3) as Real,
+                );
+                let v = Vector3::new(
+                    ((k * 7) % 5) as Real * 0.1 - 0.2,
+                    ((k * 3) % 5) as Real * 0.1 - 0.2,
+                    0.0,
+                );
+                let q = Rotation::from_axis_angle(&Vector3::z_axis(), 0.3 * k as Real);
+                b.floe(
+                    x,
+                    q,
+                    v,
+                    Vector3::zeros(),
+                    Vector3::new(0.1, 0.075, 0.02),
+                    917.0,
+                );
+            }
+            let mut sim = b.build(
+                ice_interactions(),
+                Vector3::new(0.0, 0.0, -G),
+                None,
+                0.002,
+                2e-5,
+            );
+            sim.run(3000).unwrap();
+            sim.bodies
+                .x
+                .iter()
+                .chain(sim.bodies.v.iter())
+                .chain(sim.bodies.l.iter())
+                .flat_map(|v| v.iter().map(|c| c.to_bits()).collect::<Vec<_>>())
+                .collect::<Vec<u64>>()
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
