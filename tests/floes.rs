@@ -221,3 +221,95 @@ fn floes_run_bit_identically_on_one_and_two_threads() {
     };
     assert_eq!(run(1), run(2));
 }
+
+/// A 12 x 6 field of floes resting on the floor, and a 0.3 m wide box driven through its middle
+/// at 0.3 m/s for 0.8 s. Returns the final floe positions, the mean force on the box and the
+/// floe-steps integrated.
+fn plough(sleeping: bool) -> (Vec<Vector3>, Vector3, u64) {
+    let h = 0.02;
+    let size = Vector3::new(0.1, 0.1, h);
+    let mut b = FloeSimBuilder::new();
+    for i in 0..12 {
+        for j in 0..6 {
+            let x = Vector3::new(-0.6 + 0.105 * i as Real, -0.3 + 0.105 * j as Real, 0.5 * h);
+            b.floe(
+                x,
+                Rotation::identity(),
+                Vector3::zeros(),
+                Vector3::zeros(),
+                size,
+                917.0,
+            );
+        }
+    }
+    let plough_mesh = {
+        let station = |x: Real| {
+            [0.0, 0.05, 0.1]
+                .iter()
+                .map(|&z| Point3::new(x, 0.15, z))
+                .collect()
+        };
+        Offsets {
+            points: vec![station(-0.15), station(0.15)],
+        }
+        .to_mesh()
+    };
+    let start = Pose::from_parts(Vector3::new(-1.0, 0.0, 0.002).into(), Rotation::identity());
+    let mut collider = MeshCollider::new(&plough_mesh, start, pair(ICE, RIGID, 0.4)).unwrap();
+    let speed = 0.3;
+    collider.velocity = Vector3::new(speed, 0.0, 0.0);
+    let walls = Wall::open_box(Point3::new(-1.5, -1.0, 0.0), Point3::new(1.5, 1.0, 1.0));
+    let inter = SphereInteractions {
+        sphere_sphere: pair(ICE, ICE, 0.1),
+        sphere_wall: pair(ICE, RIGID, 0.4),
+        walls,
+        gravity: Vector3::zeros(),
+    };
+    let dt = 2e-5;
+    let mut sim = b.build(inter, Vector3::new(0.0, 0.0, -G), Some(collider), 0.002, dt);
+    if sleeping {
+        sim.enable_sleeping(packice::dem::floes::SleepRule::default());
+    }
+    // The floes start exactly touching the floor: let them settle (and fall asleep).
+    sim.run((0.3 / dt) as usize).unwrap();
+    let mut mean_force = Vector3::zeros();
+    let n = (0.8 / dt) as usize;
+    for _ in 0..n {
+        let hull = sim.hull.as_mut().unwrap();
+        hull.pose.translation.vector.x += speed * dt;
+        sim.step().unwrap();
+        mean_force += sim.hull_force / n as Real;
+    }
+    (sim.bodies.x.clone(), mean_force, sim.awake_body_steps)
+}
+
+#[test]
+fn sleeping_gives_the_same_result_for_less_work() {
+    let (x_awake, f_awake, work_awake) = plough(false);
+    let (x_sleep, f_sleep, work_sleep) = plough(true);
+    println!(
+        "mean force on the box {:.5} N awake, {:.5} N with sleeping; floe-steps {work_awake} vs {work_sleep}",
+        f_awake.x, f_sleep.x
+    );
+    assert!(
+        f_awake.x < -0.1,
+        "the box pushes floes: mean force {f_awake:?}"
+    );
+    let max_dx = x_awake
+        .iter()
+        .zip(&x_sleep)
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, Real::max);
+    println!("largest difference of a floe's final position: {max_dx:.3e} m");
+    assert!(max_dx < 2e-3, "floe positions differ by up to {max_dx} m");
+    assert!(
+        ((f_sleep.x - f_awake.x) / f_awake.x).abs() < 0.05,
+        "mean force on the box: {} awake, {} with sleeping",
+        f_awake.x,
+        f_sleep.x
+    );
+    assert!(
+        (work_sleep as Real) < 0.6 * work_awake as Real,
+        "sleeping integrated {work_sleep} floe-steps, without {work_awake}"
+    );
+}

@@ -30,7 +30,7 @@ fn torque_free_plate_keeps_angular_momentum_and_energy() {
     let mut turned = false;
     let axis0 = bodies.q[0] * Vector3::y();
     for _ in 0..100_000 {
-        drift(&mut bodies, dt);
+        drift(&mut bodies, dt, None);
         let e = bodies.rotational_energy();
         min_e = min_e.min(e);
         max_e = max_e.max(e);

@@ -100,8 +100,8 @@ impl BodySet {
     }
 }
 
-/// Half a kick: v += f/m dt_half, L += t dt_half.
-pub fn kick(b: &mut BodySet, dt_half: Real) {
+/// Half a kick: v += f/m dt_half, L += t dt_half (only the `awake` bodies, if given).
+pub fn kick(b: &mut BodySet, dt_half: Real, awake: Option<&[bool]>) {
     let (f, t, mass) = (&b.f, &b.t, &b.mass);
     b.v.par_chunks_mut(CHUNK)
         .zip(b.l.par_chunks_mut(CHUNK))
@@ -109,6 +109,9 @@ pub fn kick(b: &mut BodySet, dt_half: Real) {
         .for_each(|(c, (v, l))| {
             for k in 0..v.len() {
                 let i = c * CHUNK + k;
+                if awake.is_some_and(|a| !a[i]) {
+                    continue;
+                }
                 v[k] += f[i] * (dt_half / mass[i]);
                 l[k] += t[i] * dt_half;
             }
@@ -116,8 +119,9 @@ pub fn kick(b: &mut BodySet, dt_half: Real) {
 }
 
 /// The free flight of a step: translation at constant velocity and torque-free rotation by
-/// the symmetric principal-axis splitting; updates the world angular velocity.
-pub fn drift(b: &mut BodySet, dt: Real) {
+/// the symmetric principal-axis splitting; updates the world angular velocity (only the
+/// `awake` bodies, if given).
+pub fn drift(b: &mut BodySet, dt: Real, awake: Option<&[bool]>) {
     let (v, l, inertia) = (&b.v, &b.l, &b.inertia);
     b.x.par_chunks_mut(CHUNK)
         .zip(b.q.par_chunks_mut(CHUNK))
@@ -126,6 +130,9 @@ pub fn drift(b: &mut BodySet, dt: Real) {
         .for_each(|(c, ((x, q), w))| {
             for k in 0..x.len() {
                 let i = c * CHUNK + k;
+                if awake.is_some_and(|a| !a[i]) {
+                    continue;
+                }
                 x[k] += v[i] * dt;
                 let (q_new, w_new) = free_rotation(q[k], l[i], inertia[i], dt);
                 q[k] = q_new;

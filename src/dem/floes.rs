@@ -11,6 +11,8 @@
 //!    (fluid) forces;
 //! 6. second half kick, then the NaN and runaway checks.
 
+use std::sync::atomic::AtomicBool;
+
 use rayon::prelude::*;
 
 use super::bodies::{BodySet, box_inertia, drift, kick};
@@ -19,7 +21,7 @@ use super::hull_contact::{MeshCollider, add_mesh_forces};
 use super::neighbours::NeighbourList;
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS};
 use super::spheres::{
-    ForceStats, SphereInteractions, SphereSet, compute_forces, walls_within_reach,
+    ForceStats, SleepMask, SphereInteractions, SphereSet, compute_forces, walls_within_reach,
 };
 use super::walls::MAX_WALLS;
 use crate::math::{Real, Rotation, Vector3};
@@ -47,11 +49,44 @@ pub fn composite_offsets(a: Real, b: Real, h: Real) -> Vec<Vector3> {
 pub trait ExternalForces: Sync {
     /// Adds force and torque (about the centre of mass) on body `i` at time `t`.
     fn add(&self, bodies: &BodySet, i: usize, t: Real, force: &mut Vector3, torque: &mut Vector3);
+
+    /// Whether the forcing near sleeping body `i` has changed enough to wake it (a flow that
+    /// starts moving around it). The default never wakes.
+    fn wakes(&self, _bodies: &BodySet, _i: usize, _t: Real) -> bool {
+        false
+    }
 }
 
 /// No external forces (dry DEM).
 impl ExternalForces for () {
     fn add(&self, _: &BodySet, _: usize, _: Real, _: &mut Vector3, _: &mut Vector3) {}
+}
+
+/// When a floe is put to sleep: it has moved slower than `speed_mps` (its centre, and its
+/// corners through its spin) for `duration_s`, and touches no hull. A sleeping floe is left
+/// out of integration and force sums; it stays an obstacle in the broad phase, and wakes when
+/// an awake floe touches it, when it comes within `hull_margin_m` of the hull's bounding box,
+/// or when the external forcing says so.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SleepRule {
+    /// Speed threshold, m/s.
+    pub speed_mps: Real,
+    /// Time below it before sleeping, s.
+    pub duration_s: Real,
+    /// Distance from the hull's bounding box that wakes a floe, m.
+    pub hull_margin_m: Real,
+}
+
+impl Default for SleepRule {
+    /// 1 mm/s for 0.2 s: a floe that slow moves less than its contact overlap scale in the
+    /// time a ship at model speed needs to cover a floe length; 0.3 m of hull margin.
+    fn default() -> Self {
+        SleepRule {
+            speed_mps: 1e-3,
+            duration_s: 0.2,
+            hull_margin_m: 0.3,
+        }
+    }
 }
 
 /// A floe field, walls and optionally a hull.
@@ -95,6 +130,14 @@ pub struct FloeSim {
     pub steps: usize,
     /// Wall time per stage.
     pub seconds: StageSeconds,
+    /// Sleeping, if enabled.
+    pub sleep: Option<SleepRule>,
+    /// Per body: awake (all true without sleeping).
+    pub awake: Vec<bool>,
+    calm_time: Vec<Real>,
+    mask: Option<SleepMask>,
+    /// Sum over steps of the awake floes (the work done).
+    pub awake_body_steps: u64,
 }
 
 /// Builds a [`FloeSim`] floe by floe.
@@ -187,7 +230,14 @@ impl FloeSimBuilder {
             time: 0.0,
             steps: 0,
             seconds: StageSeconds::default(),
+            sleep: None,
+            awake: Vec::new(),
+            calm_time: Vec::new(),
+            mask: None,
+            awake_body_steps: 0,
         };
+        sim.awake = vec![true; sim.bodies.len()];
+        sim.calm_time = vec![0.0; sim.bodies.len()];
         sim.update_spheres();
         sim.rebuild();
         sim.forces(&(), 0.0);
@@ -196,9 +246,41 @@ impl FloeSimBuilder {
 }
 
 impl FloeSim {
+    /// Turns sleeping on with `rule` (off by default: then no sleep bookkeeping is done).
+    pub fn enable_sleeping(&mut self, rule: SleepRule) {
+        self.sleep = Some(rule);
+        self.refresh_mask();
+    }
+
+    /// Number of floes awake.
+    pub fn awake_count(&self) -> usize {
+        self.awake.iter().filter(|&&a| a).count()
+    }
+
+    fn awake_mask(&self) -> Option<&[bool]> {
+        self.sleep.map(|_| self.awake.as_slice())
+    }
+
+    fn refresh_mask(&mut self) {
+        if self.sleep.is_none() {
+            self.mask = None;
+            return;
+        }
+        let active = self
+            .sphere_body
+            .iter()
+            .map(|&b| self.awake[b as usize])
+            .collect();
+        let woken = (0..self.sphere_body.len())
+            .map(|_| AtomicBool::new(false))
+            .collect();
+        self.mask = Some(SleepMask { active, woken });
+    }
+
     fn update_spheres(&mut self) {
         let b = &self.bodies;
         let (sphere_body, sphere_offset) = (&self.sphere_body, &self.sphere_offset);
+        let awake = self.sleep.map(|_| &self.awake);
         let s = &mut self.spheres;
         s.x.par_iter_mut()
             .zip(s.v.par_iter_mut())
@@ -207,6 +289,9 @@ impl FloeSim {
             .enumerate()
             .for_each(|(i, (((x, v), w), m))| {
                 let k = sphere_body[i] as usize;
+                if awake.is_some_and(|a| !a[k]) {
+                    return;
+                }
                 let arm = b.q[k] * sphere_offset[i];
                 *x = b.x[k] + arm;
                 *v = b.v[k] + b.w[k].cross(&arm);
@@ -235,9 +320,17 @@ impl FloeSim {
             &self.near_walls,
             &self.interactions,
             dt,
+            self.mask.as_ref(),
         );
         if let Some(hull) = &self.hull {
-            let (f, m, n) = add_mesh_forces(&mut self.spheres, &mut self.hull_history, hull, dt);
+            let sleeping = self.mask.as_ref().zip(self.sleep.map(|r| r.hull_margin_m));
+            let (f, m, n) = add_mesh_forces(
+                &mut self.spheres,
+                &mut self.hull_history,
+                hull,
+                dt,
+                sleeping,
+            );
             self.hull_force = f;
             self.hull_moment = m;
             self.hull_contacts = n;
@@ -245,9 +338,13 @@ impl FloeSim {
         let s = &self.spheres;
         let (body_spheres, gravity, time) = (&self.body_spheres, self.gravity, self.time);
         let bodies = &self.bodies;
+        let awake = self.awake_mask();
         let sums: Vec<(Vector3, Vector3)> = (0..bodies.len())
             .into_par_iter()
             .map(|k| {
+                if awake.is_some_and(|a| !a[k]) {
+                    return (Vector3::zeros(), Vector3::zeros());
+                }
                 let mut force = gravity * bodies.mass[k];
                 let mut torque = Vector3::zeros();
                 for i in body_spheres[k]..body_spheres[k + 1] {
@@ -269,8 +366,9 @@ impl FloeSim {
         let dt = self.dt;
         let mut seconds = self.seconds;
         seconds.time(Stage::Integrate, || {
-            kick(&mut self.bodies, 0.5 * dt);
-            drift(&mut self.bodies, dt);
+            let awake = self.sleep.map(|_| self.awake.as_slice());
+            kick(&mut self.bodies, 0.5 * dt, awake);
+            drift(&mut self.bodies, dt, awake);
             self.update_spheres();
         });
         seconds.time(Stage::BroadPhase, || {
@@ -280,11 +378,78 @@ impl FloeSim {
         });
         self.time += dt;
         seconds.time(Stage::Forces, || self.forces(external, dt));
-        seconds.time(Stage::Integrate, || kick(&mut self.bodies, 0.5 * dt));
+        seconds.time(Stage::Integrate, || {
+            let awake = self.sleep.map(|_| self.awake.as_slice());
+            kick(&mut self.bodies, 0.5 * dt, awake);
+        });
         self.steps += 1;
+        self.awake_body_steps += self.awake_count() as u64;
         let result = seconds.time(Stage::Checks, || self.check());
+        if self.sleep.is_some() {
+            self.update_sleep(external);
+        }
         self.seconds = seconds;
         result
+    }
+
+    /// Puts calm floes to sleep and wakes the ones touched or disturbed in this step.
+    fn update_sleep(&mut self, external: &dyn ExternalForces) {
+        let Some(rule) = self.sleep else { return };
+        let mut changed = false;
+        if let Some(mask) = &self.mask {
+            for (i, flag) in mask.woken.iter().enumerate() {
+                if flag.swap(false, std::sync::atomic::Ordering::Relaxed) {
+                    let k = self.sphere_body[i] as usize;
+                    if !self.awake[k] {
+                        self.awake[k] = true;
+                        self.calm_time[k] = 0.0;
+                        changed = true;
+                    }
+                }
+            }
+        }
+        let b = &self.bodies;
+        let touching_hull = |k: usize| -> bool {
+            (self.body_spheres[k]..self.body_spheres[k + 1])
+                .any(|i| self.hull_history[i] != Vector3::zeros())
+        };
+        for k in 0..b.len() {
+            if !self.awake[k] {
+                if external.wakes(b, k, self.time) {
+                    self.awake[k] = true;
+                    self.calm_time[k] = 0.0;
+                    changed = true;
+                }
+                continue;
+            }
+            let reach = 0.5 * self.size[k].xy().norm();
+            let calm = b.v[k].norm() < rule.speed_mps && b.w[k].norm() * reach < rule.speed_mps;
+            if calm && !touching_hull(k) {
+                self.calm_time[k] += self.dt;
+            } else {
+                self.calm_time[k] = 0.0;
+            }
+            if self.calm_time[k] >= rule.duration_s {
+                self.awake[k] = false;
+                changed = true;
+            }
+        }
+        for k in 0..self.bodies.len() {
+            if !self.awake[k] && self.calm_time[k] > 0.0 {
+                // Falling asleep: freeze.
+                self.calm_time[k] = 0.0;
+                self.bodies.v[k] = Vector3::zeros();
+                self.bodies.l[k] = Vector3::zeros();
+                self.bodies.w[k] = Vector3::zeros();
+                for i in self.body_spheres[k]..self.body_spheres[k + 1] {
+                    self.spheres.v[i] = Vector3::zeros();
+                    self.spheres.w[i] = Vector3::zeros();
+                }
+            }
+        }
+        if changed {
+            self.refresh_mask();
+        }
     }
 
     /// One step without external forces.

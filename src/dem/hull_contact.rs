@@ -4,13 +4,15 @@
 //! the direction to the closest surface point. One contact per sphere, with its own
 //! tangential history.
 
+use std::sync::atomic::Ordering;
+
 use parry3d_f64::math::Vector as PVector;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use rayon::prelude::*;
 
 use super::contact_law::{ContactGeometry, MaterialPair, contact_force};
-use super::spheres::SphereSet;
+use super::spheres::{SleepMask, SphereSet};
 use crate::hull::{HullError, HullMesh};
 use crate::math::{Point3, Pose, Real, Vector3};
 
@@ -56,6 +58,13 @@ impl MeshCollider {
         })
     }
 
+    /// Whether `c` is within `reach` of the mesh's bounding box.
+    pub fn near_box(&self, c: &Vector3, reach: Real) -> bool {
+        let local = self.pose.inverse_transform_point(&Point3::from(*c)).coords;
+        (0..3)
+            .all(|k| local[k] >= self.local_min[k] - reach && local[k] <= self.local_max[k] + reach)
+    }
+
     /// Contact of a sphere (centre `c`, radius `r`) with the mesh: the unit normal from the
     /// mesh towards the sphere, the overlap and the contact point, all in the world frame.
     fn contact(&self, c: &Vector3, r: Real) -> Option<(Vector3, Real, Vector3)> {
@@ -92,12 +101,15 @@ impl MeshCollider {
 }
 
 /// Adds the mesh's contact forces to every sphere's force and torque (updating `history`),
-/// and returns the total force on the mesh and its moment about the mesh frame's origin.
+/// and returns the total force on the mesh, its moment about the mesh frame's origin and the
+/// number of contacts. With `sleeping`, inactive spheres get no force but are marked woken
+/// when they come within `margin` (m) of the mesh's bounding box.
 pub fn add_mesh_forces(
     s: &mut SphereSet,
     history: &mut [Vector3],
     collider: &MeshCollider,
     dt: Real,
+    sleeping: Option<(&SleepMask, Real)>,
 ) -> (Vector3, Vector3, usize) {
     let origin = collider.pose.translation.vector;
     let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
@@ -111,6 +123,14 @@ pub fn add_mesh_forces(
             let (mut force, mut moment, mut contacts) = (Vector3::zeros(), Vector3::zeros(), 0);
             for k in 0..f.len() {
                 let i = c * CHUNK + k;
+                if let Some((mask, margin)) = sleeping
+                    && !mask.active[i]
+                {
+                    if collider.near_box(&x[i], radius[i] + margin) {
+                        mask.woken[i].store(true, Ordering::Relaxed);
+                    }
+                    continue;
+                }
                 let Some((normal, overlap, point)) = collider.contact(&x[i], radius[i]) else {
                     h[k] = Vector3::zeros();
                     continue;

@@ -128,6 +128,7 @@ impl SphereSim {
             &sim.near_walls,
             &sim.interactions,
             0.0,
+            None,
         );
         sim
     }
@@ -158,6 +159,7 @@ impl SphereSim {
                 &self.near_walls,
                 &self.interactions,
                 dt,
+                None,
             )
         });
         let bad = seconds.time(Stage::Integrate, || {

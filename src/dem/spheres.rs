@@ -7,6 +7,8 @@
 //! threads. Each pair is evaluated from both sides; the expressions are antisymmetric
 //! operation by operation, so the two sides give exactly opposite forces.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use rayon::prelude::*;
 
 use super::contact_law::{ContactGeometry, MaterialPair, contact_force};
@@ -108,6 +110,15 @@ pub struct SphereInteractions {
     pub gravity: Vector3,
 }
 
+/// Which spheres take part in a step (those of awake bodies), and the inactive spheres that
+/// an active one touched (to be woken).
+pub struct SleepMask {
+    /// Per sphere: part of the step.
+    pub active: Vec<bool>,
+    /// Per sphere: an inactive sphere that was touched.
+    pub woken: Vec<AtomicBool>,
+}
+
 /// Counts from one force stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ForceStats {
@@ -119,7 +130,9 @@ pub struct ForceStats {
 
 /// Computes every sphere's force and torque, updating the tangential histories.
 /// `near_walls[i]` has bit k set when wall k may touch sphere i before the next neighbour
-/// build; other walls are skipped.
+/// build; other walls are skipped. With `sleeping`, spheres marked inactive (of sleeping
+/// bodies) are skipped (zero force), and an active sphere touching an inactive one marks it in
+/// `sleeping.woken`.
 pub fn compute_forces(
     s: &mut SphereSet,
     list: &mut NeighbourList,
@@ -127,6 +140,7 @@ pub fn compute_forces(
     near_walls: &[u8],
     inter: &SphereInteractions,
     dt: Real,
+    sleeping: Option<&SleepMask>,
 ) -> ForceStats {
     let n = s.len();
     let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
@@ -158,6 +172,13 @@ pub fn compute_forces(
             let h_base = offsets[i0];
             for k in 0..f.len() {
                 let i = i0 + k;
+                if let Some(mask) = sleeping
+                    && !mask.active[i]
+                {
+                    f[k] = Vector3::zeros();
+                    t[k] = Vector3::zeros();
+                    continue;
+                }
                 let (xi, vi, wi, ri, mi) = (x[i], v[i], w[i], radius[i], mass[i]);
                 let mut fi = inter.gravity * mi;
                 let mut ti = Vector3::zeros();
@@ -187,8 +208,13 @@ pub fn compute_forces(
                     let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
                     fi += c.force;
                     ti += (-normal * li).cross(&c.force);
-                    if i < j {
-                        stats.sphere_contacts += 1;
+                    match sleeping {
+                        Some(mask) if !mask.active[j] => {
+                            mask.woken[j].store(true, Ordering::Relaxed);
+                            stats.sphere_contacts += 1;
+                        }
+                        _ if i < j => stats.sphere_contacts += 1,
+                        _ => {}
                     }
                 }
                 let mask = near_walls[i];
