@@ -278,7 +278,7 @@ fn plough(sleeping: bool) -> (Vec<Vector3>, Vector3, u64) {
         let hull = sim.hull.as_mut().unwrap();
         hull.pose.translation.vector.x += speed * dt;
         sim.step().unwrap();
-        mean_force += sim.hull_force / n as Real;
+        mean_force += sim.hull_forces.force / n as Real;
     }
     (sim.bodies.x.clone(), mean_force, sim.awake_body_steps)
 }

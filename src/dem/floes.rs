@@ -16,12 +16,16 @@ use std::sync::atomic::AtomicBool;
 use rayon::prelude::*;
 
 use super::bodies::{BodySet, box_inertia, drift, kick};
+use super::contact_law::{MaterialPair, StiffnessModel};
 use super::counters::{Stage, StageSeconds};
-use super::hull_contact::{MeshCollider, add_mesh_forces};
+use super::hull_contact::{MeshCollider, MeshForces, add_mesh_forces};
 use super::neighbours::NeighbourList;
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS};
 use super::spheres::{
     ForceStats, SleepMask, SphereInteractions, SphereSet, compute_forces, walls_within_reach,
+};
+use super::timestep::{
+    StepLimits, floe_contact_mass, hertz_contact_time, linear_contact_time, rayleigh_time,
 };
 use super::walls::MAX_WALLS;
 use crate::math::{Real, Rotation, Vector3};
@@ -114,12 +118,8 @@ pub struct FloeSim {
     wall_history: Vec<[Vector3; MAX_WALLS]>,
     near_walls: Vec<u8>,
     hull_history: Vec<Vector3>,
-    /// Force of the floes on the hull in the last step, N.
-    pub hull_force: Vector3,
-    /// Its moment about the hull frame's origin, N m.
-    pub hull_moment: Vector3,
-    /// Sphere-hull contacts in the last step.
-    pub hull_contacts: usize,
+    /// What the floes did to the hull in the last step.
+    pub hull_forces: MeshForces,
     /// Counts of the last force stage.
     pub stats: ForceStats,
     /// Time step, s.
@@ -222,9 +222,7 @@ impl FloeSimBuilder {
             wall_history: vec![[Vector3::zeros(); MAX_WALLS]; n],
             near_walls: Vec::new(),
             hull_history: vec![Vector3::zeros(); n],
-            hull_force: Vector3::zeros(),
-            hull_moment: Vector3::zeros(),
-            hull_contacts: 0,
+            hull_forces: MeshForces::default(),
             stats: ForceStats::default(),
             dt,
             time: 0.0,
@@ -324,16 +322,13 @@ impl FloeSim {
         );
         if let Some(hull) = &self.hull {
             let sleeping = self.mask.as_ref().zip(self.sleep.map(|r| r.hull_margin_m));
-            let (f, m, n) = add_mesh_forces(
+            self.hull_forces = add_mesh_forces(
                 &mut self.spheres,
                 &mut self.hull_history,
                 hull,
                 dt,
                 sleeping,
             );
-            self.hull_force = f;
-            self.hull_moment = m;
-            self.hull_contacts = n;
         }
         let s = &self.spheres;
         let (body_spheres, gravity, time) = (&self.body_spheres, self.gravity, self.time);
@@ -510,6 +505,44 @@ impl FloeSim {
             time_s,
             step,
         })
+    }
+
+    /// The time scales that bound the step for impacts up to `impact_speed_mps`, given the
+    /// floes' Young's modulus and Poisson's ratio (for the Rayleigh time of their spheres).
+    pub fn step_limits(
+        &self,
+        youngs_pa: Real,
+        poisson: Real,
+        impact_speed_mps: Real,
+    ) -> StepLimits {
+        let b = &self.bodies;
+        let mut lightest = Real::INFINITY;
+        let mut rayleigh = Real::INFINITY;
+        let mut r_min = Real::INFINITY;
+        for k in 0..b.len() {
+            let s = self.size[k];
+            lightest = lightest.min(floe_contact_mass(b.mass[k], s.x, s.y, s.z));
+            let rho = b.mass[k] / (s.x * s.y * s.z);
+            rayleigh = rayleigh.min(rayleigh_time(0.5 * s.z, rho, youngs_pa, poisson));
+            r_min = r_min.min(0.5 * s.z);
+        }
+        let v = impact_speed_mps.max(1e-3);
+        let duration = |pair: &MaterialPair, m_star: Real, r_star: Real| match pair.model {
+            StiffnessModel::HertzMindlin => hertz_contact_time(m_star, r_star, pair.y_star, v),
+            StiffnessModel::Linear { normal_n_per_m, .. } => {
+                linear_contact_time(m_star, normal_n_per_m)
+            }
+        };
+        let mut contact = duration(
+            &self.interactions.sphere_sphere,
+            0.5 * lightest,
+            0.5 * r_min,
+        )
+        .min(duration(&self.interactions.sphere_wall, lightest, r_min));
+        if let Some(hull) = &self.hull {
+            contact = contact.min(duration(&hull.pair, lightest, r_min));
+        }
+        StepLimits::new(rayleigh, contact)
     }
 
     /// Total kinetic energy of the floes, J.

@@ -101,8 +101,8 @@ impl MeshCollider {
 }
 
 /// Adds the mesh's contact forces to every sphere's force and torque (updating `history`),
-/// and returns the total force on the mesh, its moment about the mesh frame's origin and the
-/// number of contacts. With `sleeping`, inactive spheres get no force but are marked woken
+/// and returns the total force on the mesh, its moment about the mesh frame's origin, the
+/// number of contacts and the largest overlap. With `sleeping`, inactive spheres get no force but are marked woken
 /// when they come within `margin` (m) of the mesh's bounding box.
 pub fn add_mesh_forces(
     s: &mut SphereSet,
@@ -110,17 +110,17 @@ pub fn add_mesh_forces(
     collider: &MeshCollider,
     dt: Real,
     sleeping: Option<(&SleepMask, Real)>,
-) -> (Vector3, Vector3, usize) {
+) -> MeshForces {
     let origin = collider.pose.translation.vector;
     let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
-    let partial: Vec<(Vector3, Vector3, usize)> = s
+    let partial: Vec<MeshForces> = s
         .f
         .par_chunks_mut(CHUNK)
         .zip(s.t.par_chunks_mut(CHUNK))
         .zip(history.par_chunks_mut(CHUNK))
         .enumerate()
         .map(|(c, ((f, t), h))| {
-            let (mut force, mut moment, mut contacts) = (Vector3::zeros(), Vector3::zeros(), 0);
+            let mut sum = MeshForces::default();
             for k in 0..f.len() {
                 let i = c * CHUNK + k;
                 if let Some((mask, margin)) = sleeping
@@ -147,15 +147,33 @@ pub fn add_mesh_forces(
                 let cf = contact_force(&collider.pair, &g, v_rel, &mut h[k], dt);
                 f[k] += cf.force;
                 t[k] += (-normal * lever).cross(&cf.force);
-                force -= cf.force;
-                moment -= (point - origin).cross(&cf.force);
-                contacts += 1;
+                sum.force -= cf.force;
+                sum.moment -= (point - origin).cross(&cf.force);
+                sum.contacts += 1;
+                sum.max_overlap_m = sum.max_overlap_m.max(overlap);
             }
-            (force, moment, contacts)
+            sum
         })
         .collect();
-    partial.into_iter().fold(
-        (Vector3::zeros(), Vector3::zeros(), 0),
-        |(f, m, n), (pf, pm, pn)| (f + pf, m + pm, n + pn),
-    )
+    partial
+        .into_iter()
+        .fold(MeshForces::default(), |a, b| MeshForces {
+            force: a.force + b.force,
+            moment: a.moment + b.moment,
+            contacts: a.contacts + b.contacts,
+            max_overlap_m: a.max_overlap_m.max(b.max_overlap_m),
+        })
+}
+
+/// What the spheres do to a mesh in one force stage.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MeshForces {
+    /// Total force on the mesh, N.
+    pub force: Vector3,
+    /// Its moment about the mesh frame's origin, N m.
+    pub moment: Vector3,
+    /// Sphere-mesh contacts.
+    pub contacts: usize,
+    /// Largest overlap, m.
+    pub max_overlap_m: Real,
 }

@@ -126,6 +126,8 @@ pub struct ForceStats {
     pub sphere_contacts: usize,
     /// Sphere-wall contacts.
     pub wall_contacts: usize,
+    /// Largest overlap of any contact, m.
+    pub max_overlap_m: Real,
 }
 
 /// Computes every sphere's force and torque, updating the tangential histories.
@@ -206,6 +208,7 @@ pub fn compute_forces(
                         m_star: mi * mj / (mi + mj),
                     };
                     let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
+                    stats.max_overlap_m = stats.max_overlap_m.max(overlap);
                     fi += c.force;
                     ti += (-normal * li).cross(&c.force);
                     match sleeping {
@@ -239,6 +242,7 @@ pub fn compute_forces(
                         m_star: mi,
                     };
                     let c = contact_force(&inter.sphere_wall, &g, v_rel, history, dt);
+                    stats.max_overlap_m = stats.max_overlap_m.max(overlap);
                     fi += c.force;
                     ti += (-normal * li).cross(&c.force);
                     stats.wall_contacts += 1;
@@ -251,6 +255,7 @@ pub fn compute_forces(
         .reduce(ForceStats::default, |a, b| ForceStats {
             sphere_contacts: a.sphere_contacts + b.sphere_contacts,
             wall_contacts: a.wall_contacts + b.wall_contacts,
+            max_overlap_m: a.max_overlap_m.max(b.max_overlap_m),
         })
 }
 

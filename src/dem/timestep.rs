@@ -68,3 +68,42 @@ pub fn check_step(dt: Real, rayleigh: Real, contact: Real) -> Result<Real, Unsta
         Ok(dt)
     }
 }
+
+/// The lightest mass a contact on an a x b x h floe of mass `m` sees: at its outermost sphere,
+/// for a force normal to the plate, the rotation about both in-plane axes lightens it to
+/// m / (1 + 3 (b-h)^2 / (b^2 + h^2) + 3 (a-h)^2 / (a^2 + h^2)) (up to m / 7).
+pub fn floe_contact_mass(m: Real, a: Real, b: Real, h: Real) -> Real {
+    m / (1.0 + 3.0 * (b - h).powi(2) / (b * b + h * h) + 3.0 * (a - h).powi(2) / (a * a + h * h))
+}
+
+/// The time scales behind a floe field's stable step.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct StepLimits {
+    /// Rayleigh time of the spheres, s.
+    pub rayleigh_s: Real,
+    /// Shortest contact duration (lightest floes, stiffest pair, fastest impact), s.
+    pub contact_s: Real,
+    /// min(rayleigh, contact / 10), s.
+    pub limit_s: Real,
+}
+
+impl StepLimits {
+    /// Limits from a Rayleigh time and a contact duration.
+    pub fn new(rayleigh_s: Real, contact_s: Real) -> Self {
+        StepLimits {
+            rayleigh_s,
+            contact_s,
+            limit_s: stable_limit(rayleigh_s, contact_s),
+        }
+    }
+
+    /// The automatic step: `safety` times the limit.
+    pub fn automatic(&self, safety: Real) -> Real {
+        safety * self.limit_s
+    }
+
+    /// A requested step, if it is stable.
+    pub fn check(&self, dt: Real) -> Result<Real, UnstableStep> {
+        check_step(dt, self.rayleigh_s, self.contact_s)
+    }
+}
