@@ -25,6 +25,9 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A simulation blew up (NaN or runaway); the message names the body, time and quantity.
+    #[error("simulation stopped: {0}")]
+    Blowup(String),
     /// Drawing a picture failed.
     #[error("drawing `{path}`: {message}")]
     Plot {

@@ -125,3 +125,140 @@ pub fn run(data: &DataFile, name: &str, steps: usize) -> Result<BenchReport, Blo
         sphere_sphere_contacts: sim.stats.sphere_contacts,
     })
 }
+
+/// What `packice bench --floes` reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct FloeBenchReport {
+    /// The scene.
+    pub scene: String,
+    /// Floes.
+    pub floes: usize,
+    /// Spheres of the composite floes.
+    pub spheres: usize,
+    /// Timed steps.
+    pub steps: usize,
+    /// Time step (automatic), s.
+    pub dt_s: f64,
+    /// Threads of the rayon pool.
+    pub threads: usize,
+    /// Wall time of the timed loop, s.
+    pub loop_s: f64,
+    /// floes x steps / loop_s.
+    pub floe_steps_per_s: f64,
+    /// spheres x steps / loop_s.
+    pub sphere_steps_per_s: f64,
+    /// Mean sphere contacts (sphere-sphere plus sphere-wall) per step.
+    pub contacts_per_step: f64,
+    /// Seconds per stage in the timed loop.
+    pub stage_seconds: StageSeconds,
+    /// Kinetic energy at the end, J.
+    pub kinetic_energy_j: Real,
+}
+
+/// The scene's ice field as composite floes resting on a dry floor inside walls at the field's
+/// edges, agitated with in-plane velocities uniform in +-`agitation_mps` (seeded), and run for
+/// `steps` steps of the automatic time step: the DEM cost of a field, without fluid.
+pub fn floe_field(
+    loaded: &crate::scene::LoadedScene,
+    agitation_mps: Real,
+    steps: usize,
+) -> Result<FloeBenchReport, crate::Error> {
+    use crate::dem::contact_law::DampingRule;
+    use crate::dem::floes::FloeSimBuilder;
+    use crate::ice_field::{self, FieldSpec};
+    use crate::math::Rotation;
+    let scene = &loaded.scene;
+    let spec = FieldSpec::from_scene(scene);
+    let field = ice_field::generate(&spec, scene.seed)?;
+    let h = spec.thickness_m;
+    let mut rng = crate::rng::SeededRng::new(scene.seed ^ 0x5eed);
+    let mut b = FloeSimBuilder::new();
+    for f in &field.floes {
+        let x = Vector3::new(f.rect.centre.x, f.rect.centre.y, 0.5 * h);
+        let q = Rotation::from_axis_angle(&Vector3::z_axis(), f.rect.yaw);
+        let v = Vector3::new(
+            agitation_mps * (2.0 * rng.uniform() - 1.0),
+            agitation_mps * (2.0 * rng.uniform() - 1.0),
+            0.0,
+        );
+        let size = Vector3::new(2.0 * f.rect.half_extents.x, 2.0 * f.rect.half_extents.y, h);
+        b.floe(x, q, v, Vector3::zeros(), size, spec.ice_density_kg_m3);
+    }
+    let ice = Elastic {
+        youngs_modulus_pa: scene.ice.youngs_modulus_pa.get(),
+        poisson_ratio: scene.ice.poisson_ratio.get(),
+    };
+    let rigid = Elastic {
+        youngs_modulus_pa: Real::INFINITY,
+        poisson_ratio: 0.3,
+    };
+    let model = StiffnessModel::HertzMindlin;
+    let c = &scene.contact;
+    let ii = MaterialPair::new(
+        model,
+        ice,
+        ice,
+        c.ice_ice.friction.get(),
+        c.ice_ice.normal_restitution.get(),
+        c.ice_ice.tangential_restitution.get(),
+        DampingRule::Calibrated,
+    );
+    let wall = c.wall_ice.as_ref().unwrap_or(&c.ice_ice);
+    let wi = MaterialPair::new(
+        model,
+        ice,
+        rigid,
+        wall.friction.get(),
+        wall.normal_restitution.get(),
+        wall.tangential_restitution.get(),
+        DampingRule::Calibrated,
+    );
+    let area = spec.area;
+    let interactions = SphereInteractions {
+        sphere_sphere: ii,
+        sphere_wall: wi,
+        walls: Wall::open_box(
+            Point3::new(area.min.x, area.min.y, 0.0),
+            Point3::new(area.max.x, area.max.y, 1.0),
+        ),
+        gravity: Vector3::zeros(),
+    };
+    let mut sim = b.build(
+        interactions,
+        Vector3::new(0.0, 0.0, -crate::math::GRAVITY_MPS2),
+        None,
+        0.1 * h,
+        1.0,
+    );
+    let limits = sim.step_limits(
+        ice.youngs_modulus_pa,
+        ice.poisson_ratio,
+        2.0 * agitation_mps,
+    );
+    sim.dt = limits.automatic(scene.time.dt_safety_factor.get());
+    sim.step()
+        .map_err(|e| crate::Error::Blowup(e.to_string()))?;
+    sim.seconds = StageSeconds::default();
+    let mut contacts = 0usize;
+    let start = std::time::Instant::now();
+    for _ in 0..steps {
+        sim.step()
+            .map_err(|e| crate::Error::Blowup(e.to_string()))?;
+        contacts += sim.stats.sphere_contacts + sim.stats.wall_contacts;
+    }
+    let loop_s = start.elapsed().as_secs_f64();
+    Ok(FloeBenchReport {
+        scene: scene.name.clone(),
+        floes: sim.bodies.len(),
+        spheres: sim.spheres.len(),
+        steps,
+        dt_s: sim.dt,
+        threads: rayon::current_num_threads(),
+        loop_s,
+        floe_steps_per_s: (sim.bodies.len() * steps) as f64 / loop_s,
+        sphere_steps_per_s: (sim.spheres.len() * steps) as f64 / loop_s,
+        contacts_per_step: contacts as f64 / steps.max(1) as f64,
+        stage_seconds: sim.seconds,
+        kinetic_energy_j: sim.kinetic_energy(),
+    })
+}

@@ -9,9 +9,16 @@ use packice::bench::{self, lammps_data};
 /// Arguments of `packice bench`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// LAMMPS/LIGGGHTS granular data file (written by `../shared/bench/gen_scene.py`).
+    /// LAMMPS/LIGGGHTS granular data file (written by `scripts/bench/gen_scene.py`).
+    #[arg(long, conflicts_with = "floes", required_unless_present = "floes")]
+    data: Option<PathBuf>,
+    /// Instead: the ice field of this scene (built-in name or file) as composite floes on a
+    /// dry floor, agitated.
     #[arg(long)]
-    data: PathBuf,
+    floes: Option<String>,
+    /// In-plane agitation of the floes, m/s (uniform in +-value).
+    #[arg(long, default_value_t = 0.3)]
+    agitation: f64,
     /// Timed steps (after one warm-up step).
     #[arg(long, default_value_t = 2000)]
     steps: usize,
@@ -30,8 +37,36 @@ pub fn run(args: Args) -> Result<()> {
         pool = pool.num_threads(t);
     }
     let pool = pool.build().context("setting up the thread pool")?;
-    let data = lammps_data::read(&args.data)?;
-    let name = args.data.display().to_string();
+    if let Some(scene) = &args.floes {
+        let loaded = packice::scene::load(scene)?;
+        let r = pool.install(|| bench::floe_field(&loaded, args.agitation, args.steps))?;
+        if args.json {
+            println!("{}", serde_json::to_string(&r)?);
+        } else {
+            println!(
+                "{}: {} floes ({} spheres), {} steps of {:.3e} s on {} threads: {:.3} s, {:.0} floe-steps/s, {:.2} M sphere-steps/s, {:.0} contacts/step",
+                r.scene,
+                r.floes,
+                r.spheres,
+                r.steps,
+                r.dt_s,
+                r.threads,
+                r.loop_s,
+                r.floe_steps_per_s,
+                r.sphere_steps_per_s / 1e6,
+                r.contacts_per_step
+            );
+            let st = &r.stage_seconds;
+            println!(
+                "  stages: broad phase {:.3} s, forces {:.3} s, integrate {:.3} s, checks {:.3} s",
+                st.broad_phase, st.forces, st.integrate, st.checks
+            );
+        }
+        return Ok(());
+    }
+    let path = args.data.expect("clap requires --data without --floes");
+    let data = lammps_data::read(&path)?;
+    let name = path.display().to_string();
     // NOTE: the whole run executes inside the pool, so that its parallel loops start from a
     // worker thread instead of handing each loop over from the main thread (which costs two
     // context switches per loop, a quarter of the step time at 10 000 spheres).
