@@ -200,6 +200,7 @@ fn elastic_frictionless_collisions_in_a_box_keep_the_kinetic_energy() {
         sim.step().unwrap();
         collisions += sim.stats.sphere_contacts;
     }
+    sim.synchronize();
     let e1 = sim.spheres.translational_energy() + sim.spheres.rotational_energy();
     assert!(collisions > 1000, "only {collisions} contact-steps");
     assert!(((e1 - e0) / e0).abs() < 0.01, "kinetic energy {e0} -> {e1}");

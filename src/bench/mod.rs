@@ -107,6 +107,7 @@ pub fn run(data: &DataFile, name: &str, steps: usize) -> Result<BenchReport, Blo
         contacts += sim.stats.sphere_contacts + sim.stats.wall_contacts;
     }
     let loop_s = start.elapsed().as_secs_f64();
+    sim.synchronize();
     let s = &sim.spheres;
     let n = s.len();
     Ok(BenchReport {

@@ -184,14 +184,14 @@ impl MaterialPair {
     pub fn coefficients(&self, overlap: Real, r_star: Real, m_star: Real) -> [Real; 4] {
         match self.model {
             StiffnessModel::HertzMindlin => {
+                // S_n = 2 Y* a, K_t = 8 G* a with a = sqrt(R* d_n); sqrt(S m*) shares sqrt(a m*).
                 let a = (r_star * overlap).sqrt();
-                let sn = 2.0 * self.y_star * a;
-                let kt = 8.0 * self.g_star * a;
+                let root = (a * m_star).sqrt();
                 [
                     4.0 / 3.0 * self.y_star * a,
-                    -2.0 * SQRT_5_6 * self.beta_n * (sn * m_star).sqrt(),
-                    kt,
-                    -2.0 * SQRT_5_6 * self.beta_t * (kt * m_star).sqrt(),
+                    -2.0 * SQRT_5_6 * self.beta_n * (2.0 * self.y_star).sqrt() * root,
+                    8.0 * self.g_star * a,
+                    -2.0 * SQRT_5_6 * self.beta_t * (8.0 * self.g_star).sqrt() * root,
                 ]
             }
             StiffnessModel::Linear {
@@ -248,12 +248,17 @@ pub fn contact_force(
     let [kn, gn, kt, gt] = pair.coefficients(g.overlap, g.r_star, g.m_star);
     let normal_n = (kn * g.overlap - gn * vn).max(0.0);
 
-    // Rotate the history into the current contact plane, keeping its length.
-    let old = history.norm();
-    let mut h = *history - n * history.dot(&n);
-    let projected = h.norm();
-    if projected > 0.0 {
-        h *= old / projected;
+    // Rotate the history into the current contact plane, keeping its length (nothing to do
+    // when it lies in the plane already, as against a flat wall).
+    let mut h = *history;
+    let off_plane = h.dot(&n);
+    if off_plane != 0.0 {
+        let old2 = h.norm_squared();
+        h -= n * off_plane;
+        let projected2 = h.norm_squared();
+        if projected2 > 0.0 {
+            h *= (old2 / projected2).sqrt();
+        }
     }
     h += vt * dt;
     let spring = -kt * h;

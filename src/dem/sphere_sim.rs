@@ -5,7 +5,7 @@ use super::contact_law::MaterialPair;
 use super::counters::{Stage, StageSeconds};
 use super::neighbours::NeighbourList;
 use super::spheres::{
-    BadState, ForceStats, SphereInteractions, SphereSet, compute_forces, kick_check, kick_drift,
+    BadState, ForceStats, SphereInteractions, SphereSet, compute_forces, half_kick, kick_drift,
     walls_within_reach,
 };
 use super::walls::MAX_WALLS;
@@ -95,6 +95,8 @@ pub struct SphereSim {
     pub seconds: StageSeconds,
     /// The last checked-good snapshot, taken every [`SNAPSHOT_EVERY`] steps.
     last_good: Option<Snapshot>,
+    /// Whether the velocities are the leapfrog's half-step ones.
+    half_step: bool,
 }
 
 impl SphereSim {
@@ -119,6 +121,7 @@ impl SphereSim {
             stats: ForceStats::default(),
             seconds: StageSeconds::default(),
             last_good: None,
+            half_step: false,
         };
         sim.rebuild();
         sim.stats = compute_forces(
@@ -140,14 +143,32 @@ impl SphereSim {
             walls_within_reach(&self.spheres, &self.interactions.walls, self.list.skin);
     }
 
-    /// One velocity-Verlet step.
+    /// One step of velocity Verlet, in its leapfrog form: the second half kick of a step is
+    /// fused with the first half kick of the next (one pass over the spheres instead of two),
+    /// so between steps `spheres.v` and `spheres.w` are the half-step velocities that the
+    /// contact forces saw; [`SphereSim::synchronize`] turns them into full-step ones.
     pub fn step(&mut self) -> Result<(), Blowup> {
         let dt = self.dt;
         let mut seconds = self.seconds;
         let skin = self.list.skin;
-        let far = seconds.time(Stage::Integrate, || {
-            kick_drift(&mut self.spheres, dt, &self.list.built_at, skin)
+        let fraction = if self.half_step { 1.0 } else { 0.5 };
+        let (far, bad) = seconds.time(Stage::Integrate, || {
+            kick_drift(
+                &mut self.spheres,
+                dt,
+                fraction,
+                &self.list.built_at,
+                skin,
+                RUNAWAY_SPEED_MPS,
+            )
         });
+        self.half_step = true;
+        self.time += dt;
+        self.steps += 1;
+        if !bad.is_ok() {
+            self.seconds = seconds;
+            return self.check(bad);
+        }
         if far {
             seconds.time(Stage::BroadPhase, || self.rebuild());
         }
@@ -162,14 +183,18 @@ impl SphereSim {
                 None,
             )
         });
-        let bad = seconds.time(Stage::Integrate, || {
-            kick_check(&mut self.spheres, dt, RUNAWAY_SPEED_MPS)
-        });
-        self.time += dt;
-        self.steps += 1;
-        let result = seconds.time(Stage::Checks, || self.check(bad));
+        let result = seconds.time(Stage::Checks, || self.check(BadState::default()));
         self.seconds = seconds;
         result
+    }
+
+    /// Makes `spheres.v` and `spheres.w` full-step velocities at `time` (a half kick with the
+    /// current forces). The next step picks up from them.
+    pub fn synchronize(&mut self) {
+        if self.half_step {
+            half_kick(&mut self.spheres, self.dt);
+            self.half_step = false;
+        }
     }
 
     /// Runs `n` steps.

@@ -184,14 +184,19 @@ pub fn compute_forces(
                 let (xi, vi, wi, ri, mi) = (x[i], v[i], w[i], radius[i], mass[i]);
                 let mut fi = inter.gravity * mi;
                 let mut ti = Vector3::zeros();
-                for slot in offsets[i]..offsets[i + 1] {
-                    let j = index[slot] as usize;
+                let (o0, o1) = (offsets[i], offsets[i + 1]);
+                let rows = index[o0..o1].iter().zip(h[o0 - h_base..o1 - h_base].iter_mut());
+                for (&j, history) in rows {
+                    let j = j as usize;
                     let d = xi - x[j];
                     let dist2 = d.norm_squared();
                     let reach = ri + radius[j];
-                    let history = &mut h[slot - h_base];
                     if dist2 >= reach * reach {
-                        *history = Vector3::zeros();
+                        // Reset a broken contact's history (read first: most slots are
+                        // never in contact, and writing them would double the traffic).
+                        if *history != Vector3::zeros() {
+                            *history = Vector3::zeros();
+                        }
                         continue;
                     }
                     let dist = dist2.sqrt();
@@ -220,15 +225,18 @@ pub fn compute_forces(
                         _ => {}
                     }
                 }
-                let mask = near_walls[i];
-                for (k_wall, wall) in inter.walls.iter().enumerate() {
-                    if mask & (1 << k_wall) == 0 {
-                        continue;
-                    }
+                // Only the walls within reach: the set bits of the mask.
+                let mut mask = near_walls[i];
+                while mask != 0 {
+                    let k_wall = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let wall = &inter.walls[k_wall];
                     let history = &mut wh[k][k_wall];
                     let dist = wall.distance(&xi);
                     if dist >= ri {
-                        *history = Vector3::zeros();
+                        if *history != Vector3::zeros() {
+                            *history = Vector3::zeros();
+                        }
                         continue;
                     }
                     let overlap = ri - dist;
@@ -259,33 +267,72 @@ pub fn compute_forces(
         })
 }
 
-/// First half of a velocity-Verlet step: half kick with the current forces, then drift.
-/// Returns whether some sphere is now more than `skin`/2 from where the neighbour list was
-/// built (`built_at`; an empty slice means "rebuild").
-pub fn kick_drift(s: &mut SphereSet, dt: Real, built_at: &[Vector3], skin: Real) -> bool {
-    let half = 0.5 * dt;
+/// The kick-drift pass of a leapfrog step: v += c dt a, w += c dt alpha (c = 1/2 on a first
+/// step from full-step velocities, 1 afterwards: the second half kick of the previous step
+/// fused with the first half kick of this one), then x += dt v. Returns whether some sphere is
+/// now more than `skin`/2 from where the neighbour list was built (`built_at`; an empty slice
+/// means "rebuild"), and the spheres found in a bad state.
+pub fn kick_drift(
+    s: &mut SphereSet,
+    dt: Real,
+    kick_fraction: Real,
+    built_at: &[Vector3],
+    skin: Real,
+    speed_limit: Real,
+) -> (bool, BadState) {
+    let kick = kick_fraction * dt;
     let limit = 0.25 * skin * skin;
+    let speed2_limit = speed_limit * speed_limit;
     let have_list = built_at.len() == s.len();
     let (f, t, mass, radius) = (&s.f, &s.t, &s.mass, &s.radius);
-    let moved_far =
-        s.x.par_chunks_mut(CHUNK)
-            .zip(s.v.par_chunks_mut(CHUNK))
-            .zip(s.w.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(|(c, ((x, v), w))| {
-                let mut far = false;
-                for k in 0..x.len() {
-                    let i = c * CHUNK + k;
-                    let inv_m = 1.0 / mass[i];
-                    v[k] += f[i] * (half * inv_m);
-                    w[k] += t[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
-                    x[k] += v[k] * dt;
-                    far |= have_list && (x[k] - built_at[i]).norm_squared() > limit;
+    let (moved_far, bad) = s
+        .x
+        .par_chunks_mut(CHUNK)
+        .zip(s.v.par_chunks_mut(CHUNK))
+        .zip(s.w.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(c, ((x, v), w))| {
+            let mut far = false;
+            let mut bad = BadState::default();
+            for k in 0..x.len() {
+                let i = c * CHUNK + k;
+                let inv_m = 1.0 / mass[i];
+                v[k] += f[i] * (kick * inv_m);
+                w[k] += t[i] * (kick * inv_m / (0.4 * radius[i] * radius[i]));
+                x[k] += v[k] * dt;
+                far |= have_list && (x[k] - built_at[i]).norm_squared() > limit;
+                if bad.position.is_none() && !x[k].sum().is_finite() {
+                    bad.position = Some(i);
                 }
-                far
-            })
-            .reduce(|| false, |a, b| a || b);
-    moved_far || !have_list
+                // NaN fails every comparison: `!(a <= b)` catches it with the overflow.
+                if bad.velocity.is_none()
+                    && !(v[k].norm_squared() <= speed2_limit && w[k].sum().is_finite())
+                {
+                    bad.velocity = Some(i);
+                }
+            }
+            (far, bad)
+        })
+        .reduce(
+            || (false, BadState::default()),
+            |a, b| (a.0 || b.0, a.1.merge(b.1)),
+        );
+    (moved_far || !have_list, bad)
+}
+
+/// Half a kick, v += dt/2 a and w += dt/2 alpha: turns the leapfrog's half-step velocities
+/// into full-step ones (for output).
+pub fn half_kick(s: &mut SphereSet, dt: Real) {
+    let half = 0.5 * dt;
+    let (f, t, mass, radius) = (&s.f, &s.t, &s.mass, &s.radius);
+    s.v.par_iter_mut()
+        .zip(s.w.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (v, w))| {
+            let inv_m = 1.0 / mass[i];
+            *v += f[i] * (half * inv_m);
+            *w += t[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
+        });
 }
 
 /// Spheres found in a bad state by [`kick_check`]: the lowest index with a non-finite
@@ -318,32 +365,3 @@ impl BadState {
     }
 }
 
-/// Second half of a velocity-Verlet step: half kick with the new forces, and a check of every
-/// sphere's state against NaN and a runaway speed `speed_limit` (m/s).
-pub fn kick_check(s: &mut SphereSet, dt: Real, speed_limit: Real) -> BadState {
-    let half = 0.5 * dt;
-    let limit2 = speed_limit * speed_limit;
-    let (x, f, t, mass, radius) = (&s.x, &s.f, &s.t, &s.mass, &s.radius);
-    s.v.par_chunks_mut(CHUNK)
-        .zip(s.w.par_chunks_mut(CHUNK))
-        .enumerate()
-        .map(|(c, (v, w))| {
-            let mut bad = BadState::default();
-            for k in 0..v.len() {
-                let i = c * CHUNK + k;
-                let inv_m = 1.0 / mass[i];
-                v[k] += f[i] * (half * inv_m);
-                w[k] += t[i] * (half * inv_m / (0.4 * radius[i] * radius[i]));
-                if bad.position.is_none() && !x[i].sum().is_finite() {
-                    bad.position = Some(i);
-                }
-                // NaN fails every comparison: `!(a <= b)` catches it with the overflow.
-                let speed2 = v[k].norm_squared();
-                if bad.velocity.is_none() && !(speed2 <= limit2 && w[k].sum().is_finite()) {
-                    bad.velocity = Some(i);
-                }
-            }
-            bad
-        })
-        .reduce(BadState::default, BadState::merge)
-}
