@@ -34,6 +34,13 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // NOTE: like other Unix tools, end quietly when the reader of our output goes away
+    // (`packice ... | head`) instead of panicking on the broken pipe.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Generate(args) => cli::generate::run(args),

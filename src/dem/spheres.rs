@@ -185,7 +185,9 @@ pub fn compute_forces(
                 let mut fi = inter.gravity * mi;
                 let mut ti = Vector3::zeros();
                 let (o0, o1) = (offsets[i], offsets[i + 1]);
-                let rows = index[o0..o1].iter().zip(h[o0 - h_base..o1 - h_base].iter_mut());
+                let rows = index[o0..o1]
+                    .iter()
+                    .zip(h[o0 - h_base..o1 - h_base].iter_mut());
                 for (&j, history) in rows {
                     let j = j as usize;
                     let d = xi - x[j];
@@ -285,38 +287,37 @@ pub fn kick_drift(
     let speed2_limit = speed_limit * speed_limit;
     let have_list = built_at.len() == s.len();
     let (f, t, mass, radius) = (&s.f, &s.t, &s.mass, &s.radius);
-    let (moved_far, bad) = s
-        .x
-        .par_chunks_mut(CHUNK)
-        .zip(s.v.par_chunks_mut(CHUNK))
-        .zip(s.w.par_chunks_mut(CHUNK))
-        .enumerate()
-        .map(|(c, ((x, v), w))| {
-            let mut far = false;
-            let mut bad = BadState::default();
-            for k in 0..x.len() {
-                let i = c * CHUNK + k;
-                let inv_m = 1.0 / mass[i];
-                v[k] += f[i] * (kick * inv_m);
-                w[k] += t[i] * (kick * inv_m / (0.4 * radius[i] * radius[i]));
-                x[k] += v[k] * dt;
-                far |= have_list && (x[k] - built_at[i]).norm_squared() > limit;
-                if bad.position.is_none() && !x[k].sum().is_finite() {
-                    bad.position = Some(i);
+    let (moved_far, bad) =
+        s.x.par_chunks_mut(CHUNK)
+            .zip(s.v.par_chunks_mut(CHUNK))
+            .zip(s.w.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, ((x, v), w))| {
+                let mut far = false;
+                let mut bad = BadState::default();
+                for k in 0..x.len() {
+                    let i = c * CHUNK + k;
+                    let inv_m = 1.0 / mass[i];
+                    v[k] += f[i] * (kick * inv_m);
+                    w[k] += t[i] * (kick * inv_m / (0.4 * radius[i] * radius[i]));
+                    x[k] += v[k] * dt;
+                    far |= have_list && (x[k] - built_at[i]).norm_squared() > limit;
+                    if bad.position.is_none() && !x[k].sum().is_finite() {
+                        bad.position = Some(i);
+                    }
+                    // NaN fails every comparison: `!(a <= b)` catches it with the overflow.
+                    if bad.velocity.is_none()
+                        && !(v[k].norm_squared() <= speed2_limit && w[k].sum().is_finite())
+                    {
+                        bad.velocity = Some(i);
+                    }
                 }
-                // NaN fails every comparison: `!(a <= b)` catches it with the overflow.
-                if bad.velocity.is_none()
-                    && !(v[k].norm_squared() <= speed2_limit && w[k].sum().is_finite())
-                {
-                    bad.velocity = Some(i);
-                }
-            }
-            (far, bad)
-        })
-        .reduce(
-            || (false, BadState::default()),
-            |a, b| (a.0 || b.0, a.1.merge(b.1)),
-        );
+                (far, bad)
+            })
+            .reduce(
+                || (false, BadState::default()),
+                |a, b| (a.0 || b.0, a.1.merge(b.1)),
+            );
     (moved_far || !have_list, bad)
 }
 
@@ -364,4 +365,3 @@ impl BadState {
         self.position.is_none() && self.velocity.is_none()
     }
 }
-
