@@ -132,6 +132,8 @@ pub fn run(data: &DataFile, name: &str, steps: usize) -> Result<BenchReport, Blo
 pub struct FloeBenchReport {
     /// The scene.
     pub scene: String,
+    /// Floe model.
+    pub floe_model: String,
     /// Floes.
     pub floes: usize,
     /// Spheres of the composite floes.
@@ -173,7 +175,11 @@ pub fn floe_field(
     let field = ice_field::generate(&spec, scene.seed)?;
     let h = spec.thickness_m;
     let mut rng = crate::rng::SeededRng::new(scene.seed ^ 0x5eed);
-    let mut b = FloeSimBuilder::new();
+    let floe_model = match scene.ice.floe_model {
+        crate::scene::FloeModel::Composite => crate::dem::floes::FloeModel::Composite,
+        crate::scene::FloeModel::RoundedPlate => crate::dem::floes::FloeModel::RoundedPlate,
+    };
+    let mut b = FloeSimBuilder::new().model(floe_model);
     for f in &field.floes {
         let x = Vector3::new(f.rect.centre.x, f.rect.centre.y, 0.5 * h);
         let q = Rotation::from_axis_angle(&Vector3::z_axis(), f.rect.yaw);
@@ -250,6 +256,7 @@ pub fn floe_field(
     let loop_s = start.elapsed().as_secs_f64();
     Ok(FloeBenchReport {
         scene: scene.name.clone(),
+        floe_model: format!("{floe_model:?}"),
         floes: sim.bodies.len(),
         spheres: sim.spheres.len(),
         steps,

@@ -6,6 +6,15 @@ use anyhow::{Context, Result};
 
 use packice::bench::{self, lammps_data};
 
+/// Floe models on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum FloeModelArg {
+    /// Rigid clumps of spheres (the paper's composite particle).
+    Composite,
+    /// One rounded rectangle per floe.
+    RoundedPlate,
+}
+
 /// Arguments of `packice bench`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -16,6 +25,9 @@ pub struct Args {
     /// dry floor, agitated.
     #[arg(long)]
     floes: Option<String>,
+    /// Floe model for --floes, overriding the scene's `ice.floe_model`.
+    #[arg(long, value_enum)]
+    floe_model: Option<FloeModelArg>,
     /// In-plane agitation of the floes, m/s (uniform in +-value).
     #[arg(long, default_value_t = 0.3)]
     agitation: f64,
@@ -38,14 +50,21 @@ pub fn run(args: Args) -> Result<()> {
     }
     let pool = pool.build().context("setting up the thread pool")?;
     if let Some(scene) = &args.floes {
-        let loaded = packice::scene::load(scene)?;
+        let mut loaded = packice::scene::load(scene)?;
+        if let Some(m) = args.floe_model {
+            loaded.scene.ice.floe_model = match m {
+                FloeModelArg::Composite => packice::scene::FloeModel::Composite,
+                FloeModelArg::RoundedPlate => packice::scene::FloeModel::RoundedPlate,
+            };
+        }
         let r = pool.install(|| bench::floe_field(&loaded, args.agitation, args.steps))?;
         if args.json {
             println!("{}", serde_json::to_string(&r)?);
         } else {
             println!(
-                "{}: {} floes ({} spheres), {} steps of {:.3e} s on {} threads: {:.3} s, {:.0} floe-steps/s, {:.2} M sphere-steps/s, {:.0} contacts/step",
+                "{} ({}): {} floes ({} spheres), {} steps of {:.3e} s on {} threads: {:.3} s, {:.0} floe-steps/s, {:.2} M sphere-steps/s, {:.0} contacts/step",
                 r.scene,
+                r.floe_model,
                 r.floes,
                 r.spheres,
                 r.steps,

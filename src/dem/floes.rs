@@ -11,15 +11,16 @@
 //!    (fluid) forces;
 //! 6. second half kick, then the NaN and runaway checks.
 
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
 use super::bodies::{BodySet, box_inertia, drift, kick};
-use super::contact_law::{MaterialPair, StiffnessModel};
+use super::contact_law::{ContactGeometry, MaterialPair, StiffnessModel, contact_force};
 use super::counters::{Stage, StageSeconds};
 use super::hull_contact::{MeshCollider, MeshForces, add_mesh_forces};
 use super::neighbours::NeighbourList;
+use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateHistory, plate_plate};
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS};
 use super::spheres::{
     ForceStats, SleepMask, SphereInteractions, SphereSet, compute_forces, walls_within_reach,
@@ -93,6 +94,28 @@ impl Default for SleepRule {
     }
 }
 
+/// How floes touch each other and the walls (the hull always meets the composite spheres).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FloeModel {
+    /// The paper's composite particle: sphere-sphere contacts.
+    #[default]
+    Composite,
+    /// One core rectangle swept by a sphere of radius h/2 per floe (see
+    /// [`super::plate_contact`]).
+    RoundedPlate,
+}
+
+/// Broad phase and histories of the rounded-plate model.
+struct PlateState {
+    list: NeighbourList<PlateHistory>,
+    /// Bounding radius of each floe's rounded plate about its centre, m.
+    reach: Vec<Real>,
+    wall_history: Vec<[[Vector3; 4]; MAX_WALLS]>,
+    near_walls: Vec<u8>,
+    /// Per floe: a sleeping floe touched by an awake one.
+    woken: Vec<AtomicBool>,
+}
+
 /// A floe field, walls and optionally a hull.
 pub struct FloeSim {
     /// The floes.
@@ -138,6 +161,9 @@ pub struct FloeSim {
     mask: Option<SleepMask>,
     /// Sum over steps of the awake floes (the work done).
     pub awake_body_steps: u64,
+    /// Floe-floe and floe-wall contact model.
+    pub model: FloeModel,
+    plates: Option<PlateState>,
 }
 
 /// Builds a [`FloeSim`] floe by floe.
@@ -145,6 +171,7 @@ pub struct FloeSimBuilder {
     bodies: BodySet,
     size: Vec<Vector3>,
     offsets: Vec<Vec<Vector3>>,
+    model: FloeModel,
 }
 
 impl Default for FloeSimBuilder {
@@ -160,7 +187,14 @@ impl FloeSimBuilder {
             bodies: BodySet::default(),
             size: Vec::new(),
             offsets: Vec::new(),
+            model: FloeModel::Composite,
         }
+    }
+
+    /// Chooses the floe model (composite by default).
+    pub fn model(mut self, model: FloeModel) -> Self {
+        self.model = model;
+        self
     }
 
     /// Adds an a x b x h floe of density rho (kg/m^3) at `x`, oriented by `q`, moving with
@@ -233,7 +267,23 @@ impl FloeSimBuilder {
             calm_time: Vec::new(),
             mask: None,
             awake_body_steps: 0,
+            model: self.model,
+            plates: None,
         };
+        if sim.model == FloeModel::RoundedPlate {
+            let nb = sim.bodies.len();
+            sim.plates = Some(PlateState {
+                list: NeighbourList::new(skin),
+                reach: sim
+                    .size
+                    .iter()
+                    .map(|s| 0.5 * (s.x - s.z).max(0.0).hypot((s.y - s.z).max(0.0)) + 0.5 * s.z)
+                    .collect(),
+                wall_history: vec![[[Vector3::zeros(); 4]; MAX_WALLS]; nb],
+                near_walls: Vec::new(),
+                woken: (0..nb).map(|_| AtomicBool::new(false)).collect(),
+            });
+        }
         sim.awake = vec![true; sim.bodies.len()];
         sim.calm_time = vec![0.0; sim.bodies.len()];
         sim.update_spheres();
@@ -276,6 +326,10 @@ impl FloeSim {
     }
 
     fn update_spheres(&mut self) {
+        if self.plates.is_some() && self.hull.is_none() {
+            // Rounded plates meet only the hull through their spheres.
+            return;
+        }
         let b = &self.bodies;
         let (sphere_body, sphere_offset) = (&self.sphere_body, &self.sphere_offset);
         let awake = self.sleep.map(|_| &self.awake);
@@ -299,6 +353,25 @@ impl FloeSim {
     }
 
     fn rebuild(&mut self) {
+        if let Some(p) = &mut self.plates {
+            p.list.rebuild(&self.bodies.x, &p.reach, |_, _| false);
+            let walls = &self.interactions.walls;
+            let skin = p.list.skin;
+            p.near_walls = self
+                .bodies
+                .x
+                .iter()
+                .zip(&p.reach)
+                .map(|(x, r)| {
+                    walls
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, w)| w.distance(x) < r + skin)
+                        .fold(0u8, |m, (k, _)| m | (1 << k))
+                })
+                .collect();
+            return;
+        }
         let sphere_body = &self.sphere_body;
         self.list
             .rebuild(&self.spheres.x, &self.spheres.radius, |i, j| {
@@ -311,15 +384,33 @@ impl FloeSim {
     /// Steps 4 and 5: contact forces on the spheres, summed per body with gravity and the
     /// external forces.
     fn forces(&mut self, external: &dyn ExternalForces, dt: Real) {
-        self.stats = compute_forces(
-            &mut self.spheres,
-            &mut self.list,
-            &mut self.wall_history,
-            &self.near_walls,
-            &self.interactions,
-            dt,
-            self.mask.as_ref(),
-        );
+        let plate_forces = if self.plates.is_some() {
+            // The spheres only meet the hull: start them from zero.
+            if self.hull.is_some() {
+                self.spheres
+                    .f
+                    .par_iter_mut()
+                    .for_each(|f| *f = Vector3::zeros());
+                self.spheres
+                    .t
+                    .par_iter_mut()
+                    .for_each(|t| *t = Vector3::zeros());
+            }
+            let (forces, stats) = self.plate_forces(dt);
+            self.stats = stats;
+            Some(forces)
+        } else {
+            self.stats = compute_forces(
+                &mut self.spheres,
+                &mut self.list,
+                &mut self.wall_history,
+                &self.near_walls,
+                &self.interactions,
+                dt,
+                self.mask.as_ref(),
+            );
+            None
+        };
         if let Some(hull) = &self.hull {
             let sleeping = self.mask.as_ref().zip(self.sleep.map(|r| r.hull_margin_m));
             self.hull_forces = add_mesh_forces(
@@ -340,8 +431,11 @@ impl FloeSim {
                 if awake.is_some_and(|a| !a[k]) {
                     return (Vector3::zeros(), Vector3::zeros());
                 }
-                let mut force = gravity * bodies.mass[k];
-                let mut torque = Vector3::zeros();
+                let (mut force, mut torque) = match &plate_forces {
+                    Some(pf) => pf[k],
+                    None => (Vector3::zeros(), Vector3::zeros()),
+                };
+                force += gravity * bodies.mass[k];
                 for i in body_spheres[k]..body_spheres[k + 1] {
                     force += s.f[i];
                     torque += s.t[i] + (s.x[i] - bodies.x[k]).cross(&s.f[i]);
@@ -356,6 +450,148 @@ impl FloeSim {
         }
     }
 
+    /// Contact forces and torques (about the centre) of the rounded plates on each floe: plate
+    /// pairs and plate corners against the walls. Each floe sums over its own neighbour row, in
+    /// order, so the result does not depend on the thread count.
+    fn plate_forces(&mut self, dt: Real) -> (Vec<(Vector3, Vector3)>, ForceStats) {
+        let p = self.plates.as_mut().expect("plate model");
+        let b = &self.bodies;
+        let size = &self.size;
+        let inter = &self.interactions;
+        let awake = self.sleep.map(|_| self.awake.as_slice());
+        // Each floe's core and the bounding box of its rounded plate, once per step.
+        let plates: Vec<(Plate, Vector3, Vector3)> = (0..b.len())
+            .into_par_iter()
+            .map(|k| {
+                let q = b.q[k];
+                let p = Plate::new(
+                    b.x[k],
+                    [q * Vector3::x(), q * Vector3::y(), q * Vector3::z()],
+                    size[k],
+                );
+                let r = Vector3::repeat(0.5 * size[k].z);
+                let (mut lo, mut hi) = (p.c, p.c);
+                for c in p.corners() {
+                    lo = lo.inf(&c);
+                    hi = hi.sup(&c);
+                }
+                (p, lo - r, hi + r)
+            })
+            .collect();
+        let plate = |k: usize| plates[k].0;
+        let boxes_meet = |i: usize, j: usize| {
+            let (a, b) = (&plates[i], &plates[j]);
+            (0..3).all(|d| a.1[d] <= b.2[d] && b.1[d] <= a.2[d])
+        };
+        let (offsets, index) = (&p.list.offsets, &p.list.index);
+        let woken = &p.woken;
+        let near_walls = &p.near_walls;
+        // Split the histories into per-floe rows.
+        let mut rows: Vec<&mut [PlateHistory]> = Vec::with_capacity(b.len());
+        let mut rest = &mut p.list.history[..];
+        for k in 0..b.len() {
+            let (row, tail) = rest.split_at_mut(offsets[k + 1] - offsets[k]);
+            rows.push(row);
+            rest = tail;
+        }
+        let per_floe: Vec<((Vector3, Vector3), ForceStats)> = rows
+            .into_par_iter()
+            .zip(p.wall_history.par_iter_mut())
+            .enumerate()
+            .map(|(i, (row, wall_hist))| {
+                let mut stats = ForceStats::default();
+                if awake.is_some_and(|a| !a[i]) {
+                    return ((Vector3::zeros(), Vector3::zeros()), stats);
+                }
+                let pi = plate(i);
+                let r = 0.5 * size[i].z;
+                let (xi, vi, wi, mi) = (b.x[i], b.v[i], b.w[i], b.mass[i]);
+                let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+                for (slot, &j) in row.iter_mut().zip(&index[offsets[i]..offsets[i + 1]]) {
+                    let j = j as usize;
+                    let (contacts, n) = if boxes_meet(i, j) {
+                        plate_plate(&pi, &plate(j), r.max(0.5 * size[j].z))
+                    } else {
+                        Default::default()
+                    };
+                    if n == 0 {
+                        if !slot.is_empty() {
+                            *slot = PlateHistory::default();
+                        }
+                        continue;
+                    }
+                    if awake.is_some_and(|a| !a[j]) {
+                        woken[j].store(true, Ordering::Relaxed);
+                    }
+                    let mj = b.mass[j];
+                    let mut kept = [(0u8, Vector3::zeros()); MAX_PLATE_CONTACTS];
+                    for (k, c) in contacts[..n].iter().enumerate() {
+                        let arm_i = c.point - xi;
+                        let arm_j = c.point - b.x[j];
+                        let v_rel = (vi + wi.cross(&arm_i)) - (b.v[j] + b.w[j].cross(&arm_j));
+                        let g = ContactGeometry {
+                            normal: c.normal,
+                            overlap: c.overlap,
+                            r_star: c.r_star,
+                            m_star: mi * mj / (mi + mj),
+                        };
+                        let mut h = slot.get(c.id);
+                        let cf = contact_force(&inter.sphere_sphere, &g, v_rel, &mut h, dt);
+                        kept[k] = (c.id, h);
+                        force += cf.force;
+                        torque += arm_i.cross(&cf.force);
+                        stats.max_overlap_m = stats.max_overlap_m.max(c.overlap);
+                        if i < j {
+                            stats.sphere_contacts += 1;
+                        }
+                    }
+                    slot.set(&kept[..n]);
+                }
+                let corners = pi.corners();
+                let mut mask = near_walls[i];
+                while mask != 0 {
+                    let k_wall = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let wall = &inter.walls[k_wall];
+                    for (c, corner) in corners.iter().enumerate() {
+                        let h = &mut wall_hist[k_wall][c];
+                        let dist = wall.distance(corner);
+                        if dist >= r {
+                            *h = Vector3::zeros();
+                            continue;
+                        }
+                        let point = corner - wall.normal * dist;
+                        let arm = point - xi;
+                        let v_rel = vi + wi.cross(&arm);
+                        let g = ContactGeometry {
+                            normal: wall.normal,
+                            overlap: r - dist,
+                            r_star: r,
+                            m_star: mi,
+                        };
+                        let cf = contact_force(&inter.sphere_wall, &g, v_rel, h, dt);
+                        force += cf.force;
+                        torque += arm.cross(&cf.force);
+                        stats.max_overlap_m = stats.max_overlap_m.max(r - dist);
+                        stats.wall_contacts += 1;
+                    }
+                }
+                ((force, torque), stats)
+            })
+            .collect();
+        let mut stats = ForceStats::default();
+        let forces = per_floe
+            .into_iter()
+            .map(|(f, s)| {
+                stats.sphere_contacts += s.sphere_contacts;
+                stats.wall_contacts += s.wall_contacts;
+                stats.max_overlap_m = stats.max_overlap_m.max(s.max_overlap_m);
+                f
+            })
+            .collect();
+        (forces, stats)
+    }
+
     /// One step with external forces `external`.
     pub fn step_with(&mut self, external: &dyn ExternalForces) -> Result<(), Blowup> {
         let dt = self.dt;
@@ -367,7 +603,11 @@ impl FloeSim {
             self.update_spheres();
         });
         seconds.time(Stage::BroadPhase, || {
-            if self.list.needs_rebuild(&self.spheres.x) {
+            let stale = match &self.plates {
+                Some(p) => p.list.needs_rebuild(&self.bodies.x),
+                None => self.list.needs_rebuild(&self.spheres.x),
+            };
+            if stale {
                 self.rebuild();
             }
         });
@@ -400,6 +640,15 @@ impl FloeSim {
                         self.calm_time[k] = 0.0;
                         changed = true;
                     }
+                }
+            }
+        }
+        if let Some(p) = &self.plates {
+            for (k, flag) in p.woken.iter().enumerate() {
+                if flag.swap(false, std::sync::atomic::Ordering::Relaxed) && !self.awake[k] {
+                    self.awake[k] = true;
+                    self.calm_time[k] = 0.0;
+                    changed = true;
                 }
             }
         }

@@ -8,6 +8,7 @@ pub mod counters;
 pub mod floes;
 pub mod hull_contact;
 pub mod neighbours;
+pub mod plate_contact;
 pub mod sphere_sim;
 pub mod spheres;
 pub mod timestep;

@@ -9,15 +9,16 @@ use rayon::prelude::*;
 use crate::math::{Real, Vector3};
 
 /// Full neighbour list in compressed rows: the neighbours of sphere `i` are
-/// `index[offsets[i]..offsets[i + 1]]`.
+/// `index[offsets[i]..offsets[i + 1]]`, each slot with a contact history of type `H`
+/// (a tangential spring for spheres; several for plates).
 #[derive(Clone, Debug, Default)]
-pub struct NeighbourList {
+pub struct NeighbourList<H = Vector3> {
     /// Row starts, one more than the sphere count.
     pub offsets: Vec<usize>,
     /// Neighbour indices.
     pub index: Vec<u32>,
-    /// Tangential spring history of each slot, m.
-    pub history: Vec<Vector3>,
+    /// Contact history of each slot.
+    pub history: Vec<H>,
     /// Positions at the last build.
     pub built_at: Vec<Vector3>,
     /// Verlet skin, m.
@@ -26,12 +27,16 @@ pub struct NeighbourList {
     pub builds: usize,
 }
 
-impl NeighbourList {
+impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
     /// An empty list with `skin` (m).
     pub fn new(skin: Real) -> Self {
         NeighbourList {
+            offsets: Vec::new(),
+            index: Vec::new(),
+            history: Vec::new(),
+            built_at: Vec::new(),
             skin,
-            ..Default::default()
+            builds: 0,
         }
     }
 
@@ -135,10 +140,10 @@ impl NeighbourList {
         }
         let index: Vec<u32> = rows.into_iter().flatten().collect();
         // Carry the history over, row by row (both rows sorted: a merge).
-        let mut history = vec![Vector3::zeros(); index.len()];
+        let mut history = vec![H::default(); index.len()];
         if self.offsets.len() == n + 1 {
             let (old_off, old_idx, old_hist) = (&self.offsets, &self.index, &self.history);
-            let mut rows_mut: Vec<&mut [Vector3]> = Vec::with_capacity(n);
+            let mut rows_mut: Vec<&mut [H]> = Vec::with_capacity(n);
             let mut rest = &mut history[..];
             for i in 0..n {
                 let (row, tail) = rest.split_at_mut(offsets[i + 1] - offsets[i]);
@@ -155,7 +160,7 @@ impl NeighbourList {
                         std::cmp::Ordering::Less => a += 1,
                         std::cmp::Ordering::Greater => b += 1,
                         std::cmp::Ordering::Equal => {
-                            row[a] = old_hist[o0 + b];
+                            row[a] = old_hist[o0 + b].clone();
                             a += 1;
                             b += 1;
                         }
