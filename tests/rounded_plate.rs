@@ -2,15 +2,15 @@
 //! - a plate on an inclined plane (a wall) slides iff tan(theta) > mu, with
 //!   a = g (sin theta - mu cos theta);
 //! - a resting pile of plates stays at rest;
-//! - a glancing floe-floe impact, against the composite model: both conserve momentum, both
-//!   dissipate a similar share of the kinetic energy (within 0.15 of the initial energy), and the
-//!   struck floe's velocity along the impact agrees within 20 % of the impact speed (measured:
-//!   0.3025 and 0.2511 m/s at 0.5 m/s, 10 %). They disagree on the sideways deflection and
-//!   the spin: 0.12 against 0.026 m/s sideways, spins of -0.85/-2.38 against -3.54/-3.81 rad/s
-//!   (19 % and 27 % of the impact speed as rim speeds). The composite floe's rim is scalloped
-//!   (a row of spheres): a corner that lands between two rim spheres is pushed up to ~35 deg
-//!   off the face normal, sideways, which the smooth plate does not do. This is a difference
-//!   of the models, reported, not hidden behind a tolerance;
+//! - a glancing floe-floe impact (0.5 m/s, offset, the struck floe turned 0.2 rad): the
+//!   rounded plate and a composite floe with a smooth rim (spheres 0.5 h apart) give the same
+//!   outgoing velocities and spins within 10 % of the impact speed (velocities, and spins as
+//!   rim speeds at 0.05 m). With touching spheres (spacing h, the default) the composite rim is
+//!   scalloped: a corner landing between two rim spheres is pushed up to ~35 deg off the face
+//!   normal, and the composite floe is deflected 0.12 m/s sideways against the plate's
+//!   0.026 m/s, with spins of -0.85/-2.38 against -3.54/-3.81 rad/s (measured; 19 % and 27 % of
+//!   the impact speed). That difference of the models is stated here, not hidden; both keep
+//!   the same share of the kinetic energy (0.683 and 0.686, asserted within 0.05);
 //! - runs are bit-identical on 1 and 2 threads.
 
 use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
@@ -154,10 +154,10 @@ fn resting_pile_of_plates_stays_at_rest() {
 
 /// A 0.1 x 0.1 floe moving at 0.5 m/s into a resting one, offset by 0.06 m sideways, in the
 /// plane, no gravity: the outgoing velocities and spins after 0.1 s.
-fn glancing(model: FloeModel) -> [Vector3; 4] {
+fn glancing(model: FloeModel, spacing: Real) -> [Vector3; 4] {
     let h = 0.02;
     let size = Vector3::new(0.1, 0.1, h);
-    let mut b = FloeSimBuilder::new().model(model);
+    let mut b = FloeSimBuilder::new().model(model).sphere_spacing(spacing);
     b.floe(
         Vector3::new(-0.11, 0.06, 0.0),
         Rotation::identity(),
@@ -186,39 +186,49 @@ fn glancing(model: FloeModel) -> [Vector3; 4] {
 
 #[test]
 fn composite_and_rounded_plate_agree_on_a_glancing_impact() {
-    let c = glancing(FloeModel::Composite);
-    let p = glancing(FloeModel::RoundedPlate);
-    println!(
-        "composite: v1 {:.4?} v2 {:.4?} w1 {:.4?} w2 {:.4?}",
-        c[0], c[1], c[2], c[3]
-    );
-    println!(
-        "plate:     v1 {:.4?} v2 {:.4?} w1 {:.4?} w2 {:.4?}",
-        p[0], p[1], p[2], p[3]
-    );
     let u = 0.5;
-    let m = 917.0 * 0.1 * 0.1 * 0.02;
-    let inertia_z = m * (0.01 + 0.01) / 12.0;
-    let energy = |v: &[Vector3; 4]| {
-        0.5 * m * (v[0].norm_squared() + v[1].norm_squared())
-            + 0.5 * inertia_z * (v[2].z * v[2].z + v[3].z * v[3].z)
-    };
-    let e0 = 0.5 * m * u * u;
-    for v in [&c, &p] {
+    let plate = glancing(FloeModel::RoundedPlate, 1.0);
+    let smooth = glancing(FloeModel::Composite, 0.5);
+    let scalloped = glancing(FloeModel::Composite, 1.0);
+    for (name, v) in [
+        ("plate", &plate),
+        ("composite 0.5 h", &smooth),
+        ("composite h", &scalloped),
+    ] {
+        println!(
+            "{name:>16}: v1 {:.4?} v2 {:.4?} w1 {:.4} w2 {:.4}",
+            v[0], v[1], v[2].z, v[3].z
+        );
         // Momentum is conserved.
         assert!((v[0] + v[1] - Vector3::new(u, 0.0, 0.0)).norm() < 1e-9);
-        // The struck floe takes a good part of it.
-        assert!(v[1].x > 0.1);
     }
-    let (kc, kp) = (energy(&c) / e0, energy(&p) / e0);
-    println!("kinetic energy kept: composite {kc:.3}, plate {kp:.3}");
-    assert!(kc < 1.0 && kp < 1.0 && (kc - kp).abs() < 0.15);
-    assert!(
-        (c[1].x - p[1].x).abs() < 0.2 * u,
-        "struck floe along the impact: {} vs {}",
-        c[1].x,
-        p[1].x
+    for k in 0..2 {
+        assert!(
+            (plate[k] - smooth[k]).norm() < 0.1 * u,
+            "velocity of floe {k}: plate {:?}, composite {:?}",
+            plate[k],
+            smooth[k]
+        );
+        assert!(
+            ((plate[k + 2] - smooth[k + 2]) * 0.05).norm() < 0.1 * u,
+            "spin of floe {k}: plate {:?}, composite {:?}",
+            plate[k + 2],
+            smooth[k + 2]
+        );
+    }
+    let m = 917.0 * 0.1 * 0.1 * 0.02;
+    let inertia_z = m * (0.01 + 0.01) / 12.0;
+    let kept = |v: &[Vector3; 4]| {
+        (0.5 * m * (v[0].norm_squared() + v[1].norm_squared())
+            + 0.5 * inertia_z * (v[2].z * v[2].z + v[3].z * v[3].z))
+            / (0.5 * m * u * u)
+    };
+    println!(
+        "kinetic energy kept: plate {:.3}, scalloped composite {:.3}",
+        kept(&plate),
+        kept(&scalloped)
     );
+    assert!(kept(&plate) < 1.0 && (kept(&plate) - kept(&scalloped)).abs() < 0.05);
 }
 
 #[test]

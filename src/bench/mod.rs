@@ -179,7 +179,9 @@ pub fn floe_field(
         crate::scene::FloeModel::Composite => crate::dem::floes::FloeModel::Composite,
         crate::scene::FloeModel::RoundedPlate => crate::dem::floes::FloeModel::RoundedPlate,
     };
-    let mut b = FloeSimBuilder::new().model(floe_model);
+    let mut b = FloeSimBuilder::new()
+        .model(floe_model)
+        .sphere_spacing(scene.ice.composite_sphere_spacing.get());
     for f in &field.floes {
         let x = Vector3::new(f.rect.centre.x, f.rect.centre.y, 0.5 * h);
         let q = Rotation::from_axis_angle(&Vector3::z_axis(), f.rect.yaw);

@@ -31,11 +31,13 @@ use super::timestep::{
 use super::walls::MAX_WALLS;
 use crate::math::{Real, Rotation, Vector3};
 
-/// Body-frame centres of the spheres (diameter h) filling an a x b x h plate: ceil(a/h) by
-/// ceil(b/h) spheres in one layer, the outer ones touching the plate's edges.
-pub fn composite_offsets(a: Real, b: Real, h: Real) -> Vec<Vector3> {
+/// Body-frame centres of the spheres (diameter h) filling an a x b x h plate in one layer,
+/// the outer ones touching the plate's edges, neighbours at most `spacing` h apart
+/// (spacing 1: touching spheres, ceil(a/h) by ceil(b/h) of them; smaller spacings smooth the
+/// scalloped rim with more spheres).
+pub fn composite_offsets(a: Real, b: Real, h: Real, spacing: Real) -> Vec<Vector3> {
     let line = |side: Real| -> Vec<Real> {
-        let n = ((side / h) - 1e-9).ceil().max(1.0) as usize;
+        let n = (((side - h) / (spacing * h)) - 1e-9).ceil().max(0.0) as usize + 1;
         if n == 1 {
             return vec![0.0];
         }
@@ -172,6 +174,7 @@ pub struct FloeSimBuilder {
     size: Vec<Vector3>,
     offsets: Vec<Vec<Vector3>>,
     model: FloeModel,
+    sphere_spacing: Real,
 }
 
 impl Default for FloeSimBuilder {
@@ -188,7 +191,15 @@ impl FloeSimBuilder {
             size: Vec::new(),
             offsets: Vec::new(),
             model: FloeModel::Composite,
+            sphere_spacing: 1.0,
         }
+    }
+
+    /// Largest distance between neighbouring spheres of a composite floe, as a fraction of h
+    /// (default 1: touching spheres). Applies to the floes added after it.
+    pub fn sphere_spacing(mut self, spacing: Real) -> Self {
+        self.sphere_spacing = spacing;
+        self
     }
 
     /// Chooses the floe model (composite by default).
@@ -212,7 +223,12 @@ impl FloeSimBuilder {
         let mass = rho * size.x * size.y * size.z;
         let inertia = box_inertia(mass, size.x, size.y, size.z);
         self.size.push(size);
-        self.offsets.push(composite_offsets(size.x, size.y, size.z));
+        self.offsets.push(composite_offsets(
+            size.x,
+            size.y,
+            size.z,
+            self.sphere_spacing,
+        ));
         self.bodies.push(x, q, v, w, mass, inertia)
     }
 

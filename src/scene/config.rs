@@ -211,6 +211,11 @@ pub struct Ice {
     /// How a floe is represented in the DEM.
     #[serde(default)]
     pub floe_model: FloeModel,
+    /// Composite model: largest distance between neighbouring spheres, as a fraction of the
+    /// thickness (1: touching spheres, a scalloped rim; 0.5 smooths it with about 4x the
+    /// spheres).
+    #[serde(default = "default_sphere_spacing")]
+    pub composite_sphere_spacing: Positive,
     /// Where and how densely the floes are generated.
     pub field: IceField,
     /// Floe size classes (paper Tab. 2). Probabilities must sum to 1.
@@ -247,6 +252,10 @@ pub struct IceField {
     /// Least clearance between two generated floes, m.
     #[serde(default = "default_min_gap")]
     pub min_gap_m: NonNegative,
+}
+
+fn default_sphere_spacing() -> Positive {
+    Positive::new(1.0).expect("constant")
 }
 
 fn default_lattice_spacing() -> Positive {

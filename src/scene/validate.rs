@@ -36,6 +36,16 @@ pub(super) fn first_problem(s: &Scene) -> Option<Problem> {
 fn ice_problem(s: &Scene) -> Option<Problem> {
     let ice = &s.ice;
     let field = &ice.field;
+    if ice.composite_sphere_spacing.get() > 1.0 {
+        return problem(
+            "ice.composite_sphere_spacing",
+            format!(
+                "at most 1 (touching spheres): a wider spacing leaves gaps in the floe's rim, the scene \
+                 asks for {}",
+                ice.composite_sphere_spacing
+            ),
+        );
+    }
     if ice.classes.is_empty() {
         return problem("ice.classes", "at least one floe size class is needed");
     }
