@@ -25,9 +25,13 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
-    /// A simulation blew up (NaN or runaway); the message names the body, time and quantity.
+    /// A simulation blew up (NaN or runaway; the message names the body, time and quantity).
     #[error("simulation stopped: {0}")]
     Blowup(String),
+    /// A simulation cannot start as the scene asks (e.g. an unstable time step, with the
+    /// limit it needs).
+    #[error("cannot start: {0}")]
+    Setup(String),
     /// Drawing a picture failed.
     #[error("drawing `{path}`: {message}")]
     Plot {

@@ -118,3 +118,33 @@ fn scene_show_prints_a_scene_that_loads() {
     let list = String::from_utf8(list.stdout).unwrap();
     assert!(list.contains("paper-c60") && list.contains("quick"));
 }
+
+#[test]
+fn a_scene_asking_for_an_unstable_step_is_refused_with_the_limit() {
+    let scene = String::from_utf8(
+        packice()
+            .args(["scene", "show", "quick"])
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .unwrap();
+    let scene = scene.replace(
+        "dt_safety_factor = 0.2",
+        "dt_safety_factor = 0.2\ndt_s = 1e-3",
+    );
+    assert!(scene.contains("dt_s = 1e-3"));
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("coarse.toml");
+    std::fs::write(&path, scene).unwrap();
+    let out = packice()
+        .args(["bench", "--floes", path.to_str().unwrap(), "--steps", "1"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("time.dt_s") && err.contains("exceeds the stable limit"),
+        "{err}"
+    );
+}

@@ -313,3 +313,38 @@ fn sleeping_gives_the_same_result_for_less_work() {
         "sleeping integrated {work_sleep} floe-steps, without {work_awake}"
     );
 }
+
+#[test]
+fn a_nan_floe_is_reported_with_its_index_and_the_last_good_state_kept() {
+    let mut b = FloeSimBuilder::new();
+    for k in 0..4 {
+        let x = Vector3::new(0.2 * k as Real, 0.0, 0.01);
+        b.floe(
+            x,
+            Rotation::identity(),
+            Vector3::zeros(),
+            Vector3::zeros(),
+            Vector3::new(0.1, 0.1, 0.02),
+            917.0,
+        );
+    }
+    let mut sim = b.build(
+        ice_interactions(),
+        Vector3::new(0.0, 0.0, -G),
+        None,
+        0.002,
+        2e-5,
+    );
+    sim.run(150).unwrap();
+    sim.bodies.v[2].x = f64::NAN;
+    let err = sim.step().unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.starts_with("floe 2: floe position is not finite"),
+        "{text}"
+    );
+    assert!(text.contains("step 151"), "{text}");
+    let good = sim.last_good_state().unwrap();
+    assert_eq!(good.step, 100);
+    assert!(good.x.iter().all(|x| x.iter().all(|c| c.is_finite())));
+}

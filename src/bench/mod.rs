@@ -140,7 +140,7 @@ pub struct FloeBenchReport {
     pub spheres: usize,
     /// Timed steps.
     pub steps: usize,
-    /// Time step (automatic), s.
+    /// Time step (the scene's `time.dt_s`, checked, or the automatic one), s.
     pub dt_s: f64,
     /// Threads of the rayon pool.
     pub threads: usize,
@@ -244,7 +244,12 @@ pub fn floe_field(
         ice.poisson_ratio,
         2.0 * agitation_mps,
     );
-    sim.dt = limits.automatic(scene.time.dt_safety_factor.get());
+    sim.dt = match scene.time.dt_s {
+        Some(dt) => limits
+            .check(dt.get())
+            .map_err(|e| crate::Error::Setup(format!("{}: time.dt_s: {e}", loaded.origin)))?,
+        None => limits.automatic(scene.time.dt_safety_factor.get()),
+    };
     sim.step()
         .map_err(|e| crate::Error::Blowup(e.to_string()))?;
     sim.seconds = StageSeconds::default();

@@ -21,7 +21,7 @@ use super::counters::{Stage, StageSeconds};
 use super::hull_contact::{MeshCollider, MeshForces, add_mesh_forces};
 use super::neighbours::NeighbourList;
 use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateHistory, plate_plate};
-use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS};
+use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS, SNAPSHOT_EVERY};
 use super::spheres::{
     ForceStats, SleepMask, SphereInteractions, SphereSet, compute_forces, walls_within_reach,
 };
@@ -166,6 +166,25 @@ pub struct FloeSim {
     /// Floe-floe and floe-wall contact model.
     pub model: FloeModel,
     plates: Option<PlateState>,
+    last_good: Option<FloeSnapshot>,
+}
+
+/// A checked state of the floes, taken every [`SNAPSHOT_EVERY`] steps: what is left to write
+/// out when a later step blows up.
+#[derive(Clone, Debug)]
+pub struct FloeSnapshot {
+    /// Step number.
+    pub step: usize,
+    /// Simulated time, s.
+    pub time_s: Real,
+    /// Centres, m.
+    pub x: Vec<Vector3>,
+    /// Orientations.
+    pub q: Vec<Rotation>,
+    /// Velocities, m/s.
+    pub v: Vec<Vector3>,
+    /// Angular momenta, kg m^2/s.
+    pub l: Vec<Vector3>,
 }
 
 /// Builds a [`FloeSim`] floe by floe.
@@ -285,6 +304,7 @@ impl FloeSimBuilder {
             awake_body_steps: 0,
             model: self.model,
             plates: None,
+            last_good: None,
         };
         if sim.model == FloeModel::RoundedPlate {
             let nb = sim.bodies.len();
@@ -725,7 +745,12 @@ impl FloeSim {
         Ok(())
     }
 
-    fn check(&self) -> Result<(), Blowup> {
+    /// The last snapshot that passed the checks.
+    pub fn last_good_state(&self) -> Option<&FloeSnapshot> {
+        self.last_good.as_ref()
+    }
+
+    fn check(&mut self) -> Result<(), Blowup> {
         let b = &self.bodies;
         let limit2 = RUNAWAY_SPEED_MPS * RUNAWAY_SPEED_MPS;
         let bad = (0..b.len()).into_par_iter().find_first(|&i| {
@@ -733,7 +758,19 @@ impl FloeSim {
                 && b.l[i].sum().is_finite()
                 && b.v[i].norm_squared() <= limit2)
         });
-        let Some(index) = bad else { return Ok(()) };
+        let Some(index) = bad else {
+            if self.steps.is_multiple_of(SNAPSHOT_EVERY) {
+                self.last_good = Some(FloeSnapshot {
+                    step: self.steps,
+                    time_s: self.time,
+                    x: b.x.clone(),
+                    q: b.q.clone(),
+                    v: b.v.clone(),
+                    l: b.l.clone(),
+                });
+            }
+            return Ok(());
+        };
         let (time_s, step) = (self.time, self.steps);
         if !b.x[index].sum().is_finite() {
             return Err(Blowup::NotFinite {
