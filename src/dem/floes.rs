@@ -23,7 +23,8 @@ use super::neighbours::NeighbourList;
 use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateHistory, plate_plate};
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS, SNAPSHOT_EVERY};
 use super::spheres::{
-    ForceStats, SleepMask, SphereInteractions, SphereSet, compute_forces, walls_within_reach,
+    ContactShares, ForceOptions, ForceStats, SleepMask, SphereInteractions, SphereSet,
+    compute_forces, walls_within_reach,
 };
 use super::timestep::{
     StepLimits, floe_contact_mass, hertz_contact_time, linear_contact_time, rayleigh_time,
@@ -436,6 +437,7 @@ impl FloeSim {
             self.stats = stats;
             Some(forces)
         } else {
+            let shares = self.contact_shares();
             self.stats = compute_forces(
                 &mut self.spheres,
                 &mut self.list,
@@ -443,7 +445,10 @@ impl FloeSim {
                 &self.near_walls,
                 &self.interactions,
                 dt,
-                self.mask.as_ref(),
+                ForceOptions {
+                    sleeping: self.mask.as_ref(),
+                    shares: Some(&shares),
+                },
             );
             None
         };
@@ -455,6 +460,7 @@ impl FloeSim {
                 hull,
                 dt,
                 sleeping,
+                Some((&self.sphere_body, &self.body_spheres)),
             );
         }
         let s = &self.spheres;
@@ -484,6 +490,69 @@ impl FloeSim {
             self.bodies.f[k] = f;
             self.bodies.t[k] = t;
         }
+    }
+
+    /// How many sphere contacts each pair of floes shares, and how many spheres of each floe
+    /// touch each wall (see [`ContactShares`]). Both counts are the same seen from either
+    /// body, so the pair forces stay exactly opposite.
+    fn contact_shares(&self) -> ContactShares {
+        let s = &self.spheres;
+        let (offsets, index) = (&self.list.offsets, &self.list.index);
+        let (sphere_body, body_spheres) = (&self.sphere_body, &self.body_spheres);
+        let walls = &self.interactions.walls;
+        let near_walls = &self.near_walls;
+        let touching = |i: usize, j: usize| {
+            let reach = s.radius[i] + s.radius[j];
+            (s.x[i] - s.x[j]).norm_squared() < reach * reach
+        };
+        type Counts = (Vec<(u32, u16)>, [u16; MAX_WALLS]);
+        let per_body: Vec<Counts> = (0..self.bodies.len())
+            .into_par_iter()
+            .map(|a| {
+                let mut pairs: Vec<(u32, u16)> = Vec::new();
+                let mut on_walls = [0u16; MAX_WALLS];
+                for i in body_spheres[a]..body_spheres[a + 1] {
+                    for &j in &index[offsets[i]..offsets[i + 1]] {
+                        if touching(i, j as usize) {
+                            let b = sphere_body[j as usize];
+                            match pairs.iter_mut().find(|p| p.0 == b) {
+                                Some(p) => p.1 += 1,
+                                None => pairs.push((b, 1)),
+                            }
+                        }
+                    }
+                    let mut mask = near_walls[i];
+                    while mask != 0 {
+                        let k = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if walls[k].distance(&s.x[i]) < s.radius[i] {
+                            on_walls[k] += 1;
+                        }
+                    }
+                }
+                (pairs, on_walls)
+            })
+            .collect();
+        let per_body = &per_body;
+        let slot = (0..s.len())
+            .into_par_iter()
+            .flat_map_iter(|i| {
+                let a = sphere_body[i] as usize;
+                index[offsets[i]..offsets[i + 1]].iter().map(move |&j| {
+                    let b = sphere_body[j as usize];
+                    per_body[a]
+                        .0
+                        .iter()
+                        .find(|p| p.0 == b)
+                        .map_or(1, |p| p.1.max(1))
+                })
+            })
+            .collect();
+        let wall = sphere_body
+            .par_iter()
+            .map(|&a| per_body[a as usize].1.map(|n| n.max(1)))
+            .collect();
+        ContactShares { slot, wall }
     }
 
     /// Contact forces and torques (about the centre) of the rounded plates on each floe: plate
@@ -565,11 +634,14 @@ impl FloeSim {
                         let arm_i = c.point - xi;
                         let arm_j = c.point - b.x[j];
                         let v_rel = (vi + wi.cross(&arm_i)) - (b.v[j] + b.w[j].cross(&arm_j));
+                        // NOTE: n contacts of one pair act in parallel; each damps with a
+                        // share m*/n of the effective mass so that together they give the
+                        // damping ratio, hence the restitution, of a single contact.
                         let g = ContactGeometry {
                             normal: c.normal,
                             overlap: c.overlap,
                             r_star: c.r_star,
-                            m_star: mi * mj / (mi + mj),
+                            m_star: mi * mj / (mi + mj) / n as Real,
                         };
                         let mut h = slot.get(c.id);
                         let cf = contact_force(&inter.sphere_sphere, &g, v_rel, &mut h, dt);
@@ -589,6 +661,7 @@ impl FloeSim {
                     let k_wall = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
                     let wall = &inter.walls[k_wall];
+                    let touching = corners.iter().filter(|c| wall.distance(c) < r).count();
                     for (c, corner) in corners.iter().enumerate() {
                         let h = &mut wall_hist[k_wall][c];
                         let dist = wall.distance(corner);
@@ -603,7 +676,7 @@ impl FloeSim {
                             normal: wall.normal,
                             overlap: r - dist,
                             r_star: r,
-                            m_star: mi,
+                            m_star: mi / touching as Real,
                         };
                         let cf = contact_force(&inter.sphere_wall, &g, v_rel, h, dt);
                         force += cf.force;

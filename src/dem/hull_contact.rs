@@ -102,17 +102,53 @@ impl MeshCollider {
 
 /// Adds the mesh's contact forces to every sphere's force and torque (updating `history`),
 /// and returns the total force on the mesh, its moment about the mesh frame's origin, the
-/// number of contacts and the largest overlap. With `sleeping`, inactive spheres get no force but are marked woken
-/// when they come within `margin` (m) of the mesh's bounding box.
+/// number of contacts and the largest overlap. With `sleeping`, inactive spheres get no force
+/// but are marked woken when they come within `margin` (m) of the mesh's bounding box. With
+/// `clumps` (the owning body of each sphere, and each body's first sphere), the effective
+/// mass of each contact is shared among the body's spheres touching the mesh, as for contacts
+/// between clumps (see [`super::spheres::ContactShares`]).
 pub fn add_mesh_forces(
     s: &mut SphereSet,
     history: &mut [Vector3],
     collider: &MeshCollider,
     dt: Real,
     sleeping: Option<(&SleepMask, Real)>,
+    clumps: Option<(&[u32], &[usize])>,
 ) -> MeshForces {
     let origin = collider.pose.translation.vector;
-    let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
+    let (x, radius) = (&s.x, &s.radius);
+    // Narrow phase first, so that each body's contacts can be counted.
+    let contacts: Vec<Option<(Vector3, Real, Vector3)>> = (0..s.len())
+        .into_par_iter()
+        .map(|i| {
+            if let Some((mask, margin)) = sleeping
+                && !mask.active[i]
+            {
+                if collider.near_box(&x[i], radius[i] + margin) {
+                    mask.woken[i].store(true, Ordering::Relaxed);
+                }
+                return None;
+            }
+            collider.contact(&x[i], radius[i])
+        })
+        .collect();
+    let share: Vec<u16> = match clumps {
+        Some((sphere_body, body_spheres)) => {
+            let per_body: Vec<u16> = (0..body_spheres.len() - 1)
+                .into_par_iter()
+                .map(|b| {
+                    contacts[body_spheres[b]..body_spheres[b + 1]]
+                        .iter()
+                        .filter(|c| c.is_some())
+                        .count()
+                        .max(1) as u16
+                })
+                .collect();
+            sphere_body.iter().map(|&b| per_body[b as usize]).collect()
+        }
+        None => vec![1; s.len()],
+    };
+    let (v, w, mass) = (&s.v, &s.w, &s.mass);
     let partial: Vec<MeshForces> = s
         .f
         .par_chunks_mut(CHUNK)
@@ -123,16 +159,10 @@ pub fn add_mesh_forces(
             let mut sum = MeshForces::default();
             for k in 0..f.len() {
                 let i = c * CHUNK + k;
-                if let Some((mask, margin)) = sleeping
-                    && !mask.active[i]
-                {
-                    if collider.near_box(&x[i], radius[i] + margin) {
-                        mask.woken[i].store(true, Ordering::Relaxed);
+                let Some((normal, overlap, point)) = contacts[i] else {
+                    if h[k] != Vector3::zeros() {
+                        h[k] = Vector3::zeros();
                     }
-                    continue;
-                }
-                let Some((normal, overlap, point)) = collider.contact(&x[i], radius[i]) else {
-                    h[k] = Vector3::zeros();
                     continue;
                 };
                 let lever = radius[i] - overlap;
@@ -142,7 +172,7 @@ pub fn add_mesh_forces(
                     normal,
                     overlap,
                     r_star: radius[i],
-                    m_star: mass[i],
+                    m_star: mass[i] / share[i] as Real,
                 };
                 let cf = contact_force(&collider.pair, &g, v_rel, &mut h[k], dt);
                 f[k] += cf.force;

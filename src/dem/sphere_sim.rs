@@ -5,8 +5,8 @@ use super::contact_law::MaterialPair;
 use super::counters::{Stage, StageSeconds};
 use super::neighbours::NeighbourList;
 use super::spheres::{
-    BadState, ForceStats, SphereInteractions, SphereSet, compute_forces, half_kick, kick_drift,
-    walls_within_reach,
+    BadState, ForceOptions, ForceStats, SphereInteractions, SphereSet, compute_forces, half_kick,
+    kick_drift, walls_within_reach,
 };
 use super::walls::MAX_WALLS;
 use crate::math::{Real, Vector3};
@@ -131,7 +131,7 @@ impl SphereSim {
             &sim.near_walls,
             &sim.interactions,
             0.0,
-            None,
+            ForceOptions::default(),
         );
         sim
     }
@@ -180,7 +180,7 @@ impl SphereSim {
                 &self.near_walls,
                 &self.interactions,
                 dt,
-                None,
+                ForceOptions::default(),
             )
         });
         let result = seconds.time(Stage::Checks, || self.check(BadState::default()));

@@ -110,6 +110,28 @@ pub struct SphereInteractions {
     pub gravity: Vector3,
 }
 
+/// Optional parts of a force stage.
+#[derive(Clone, Copy, Default)]
+pub struct ForceOptions<'a> {
+    /// Spheres of sleeping bodies to skip, and the woken flags.
+    pub sleeping: Option<&'a SleepMask>,
+    /// Contact counts between rigid clumps.
+    pub shares: Option<&'a ContactShares>,
+}
+
+/// How many contacts two rigid clumps share, per neighbour slot, and how many spheres of a
+/// clump touch each wall, per sphere. N contacts of one body pair act in parallel: each damps
+/// with m*/N so that together they have the damping ratio, hence the restitution, of one
+/// contact (otherwise a floe meeting another face-on with 5 sphere pairs rebounds with 0.26
+/// instead of 0.5).
+#[derive(Clone, Debug, Default)]
+pub struct ContactShares {
+    /// Per neighbour slot: contacts between the two spheres' bodies (at least 1).
+    pub slot: Vec<u16>,
+    /// Per sphere and wall: spheres of its body touching that wall (at least 1).
+    pub wall: Vec<[u16; MAX_WALLS]>,
+}
+
 /// Which spheres take part in a step (those of awake bodies), and the inactive spheres that
 /// an active one touched (to be woken).
 pub struct SleepMask {
@@ -132,9 +154,10 @@ pub struct ForceStats {
 
 /// Computes every sphere's force and torque, updating the tangential histories.
 /// `near_walls[i]` has bit k set when wall k may touch sphere i before the next neighbour
-/// build; other walls are skipped. With `sleeping`, spheres marked inactive (of sleeping
-/// bodies) are skipped (zero force), and an active sphere touching an inactive one marks it in
-/// `sleeping.woken`.
+/// build; other walls are skipped. With `options.sleeping`, spheres marked inactive (of
+/// sleeping bodies) are skipped (zero force), and an active sphere touching an inactive one
+/// marks it in `sleeping.woken`. With `options.shares` (spheres of rigid clumps), the
+/// effective mass of each contact is divided among the contacts its two bodies share.
 pub fn compute_forces(
     s: &mut SphereSet,
     list: &mut NeighbourList,
@@ -142,8 +165,10 @@ pub fn compute_forces(
     near_walls: &[u8],
     inter: &SphereInteractions,
     dt: Real,
-    sleeping: Option<&SleepMask>,
+    options: ForceOptions<'_>,
 ) -> ForceStats {
+    let sleeping = options.sleeping;
+    let shares = options.shares;
     let n = s.len();
     let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
     let offsets = &list.offsets;
@@ -188,7 +213,7 @@ pub fn compute_forces(
                 let rows = index[o0..o1]
                     .iter()
                     .zip(h[o0 - h_base..o1 - h_base].iter_mut());
-                for (&j, history) in rows {
+                for (n_slot, (&j, history)) in rows.enumerate() {
                     let j = j as usize;
                     let d = xi - x[j];
                     let dist2 = d.norm_squared();
@@ -212,7 +237,9 @@ pub fn compute_forces(
                         normal,
                         overlap,
                         r_star: ri * radius[j] / reach,
-                        m_star: mi * mj / (mi + mj),
+                        m_star: mi * mj
+                            / (mi + mj)
+                            / shares.map_or(1.0, |c| c.slot[o0 + n_slot] as Real),
                     };
                     let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
@@ -249,7 +276,7 @@ pub fn compute_forces(
                         normal,
                         overlap,
                         r_star: ri,
-                        m_star: mi,
+                        m_star: mi / shares.map_or(1.0, |c| c.wall[i][k_wall] as Real),
                     };
                     let c = contact_force(&inter.sphere_wall, &g, v_rel, history, dt);
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
