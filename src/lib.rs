@@ -12,6 +12,7 @@
 pub mod bench;
 pub mod dem;
 pub mod error;
+pub mod fluid;
 pub mod geometry;
 pub mod hull;
 pub mod hydrostatics;

@@ -216,10 +216,41 @@ pub struct Ice {
     /// spheres).
     #[serde(default = "default_sphere_spacing")]
     pub composite_sphere_spacing: Positive,
+    /// Drag and damping coefficients of the water on the floes.
+    #[serde(default)]
+    pub hydrodynamics: Hydrodynamics,
     /// Where and how densely the floes are generated.
     pub field: IceField,
     /// Floe size classes (paper Tab. 2). Probabilities must sum to 1.
     pub classes: Vec<FloeClassSpec>,
+}
+
+/// Drag and damping of the water on a floe (see `fluid::floe_forces` for the model and the
+/// sources of the defaults).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hydrodynamics {
+    /// Form drag coefficient of the submerged edges, C_d.
+    pub form_drag_coefficient: NonNegative,
+    /// Skin friction coefficient of the bottom, C_f.
+    pub skin_friction_coefficient: NonNegative,
+    /// Drag coefficient of the plate moving normal to itself (heave, roll, pitch), C_z.
+    pub vertical_drag_coefficient: NonNegative,
+    /// Linear heave damping as a fraction of critical.
+    pub heave_damping_ratio: NonNegative,
+}
+
+impl Default for Hydrodynamics {
+    fn default() -> Self {
+        let c = crate::fluid::floe_forces::HydroCoefficients::default();
+        let nn = |v| NonNegative::new(v).expect("default coefficients are non-negative");
+        Hydrodynamics {
+            form_drag_coefficient: nn(c.form_drag),
+            skin_friction_coefficient: nn(c.skin_friction),
+            vertical_drag_coefficient: nn(c.vertical_drag),
+            heave_damping_ratio: nn(c.heave_damping_ratio),
+        }
+    }
 }
 
 /// DEM representation of a floe.

@@ -1,0 +1,165 @@
+//! Fluid forces on floes, from any [`FlowField`]. A floe is split into columns, one per
+//! composite sphere position (for rounded plates too): each column is a slab of the plate of
+//! area A_c = a b / n and the plate's thickness. Per column, with u_rel the column's velocity
+//! relative to the fluid at its centre:
+//!
+//! - **buoyancy**: rho_w g A_c h f, f the column's submerged fraction below the local free
+//!   surface (its vertical extent taken as the plate's projected on z: exact for a level
+//!   floe, so a floe floats at the draft rho_i/rho_w h), applied at the submerged part's centre:
+//!   tilting a floe gives the restoring moments;
+//! - **skin friction** on the bottom face: 1/2 rho_w C_f A_c |u_t| u_t, u_t the part of u_rel
+//!   in the plate's plane (it also damps yaw; acting below the centre of mass, it pitches a floe
+//!   in a current);
+//! - **vertical drag** (heave, roll and pitch damping): 1/2 rho_w C_z A_c |u_n| u_n, u_n the
+//!   part of u_rel normal to the plate, plus a linear term 2 zeta sqrt(k m) u_n / n with
+//!   k = rho_w g a b the heave stiffness, so that small motions are damped too;
+//!
+//! and on the whole floe, **form drag** on the submerged edges: 1/2 rho_w C_d A_e |u_h| u_h,
+//! u_h the horizontal relative velocity of the centre, A_e = (submerged depth) x (the floe's
+//! width across u_h). All forces scale with the submerged fraction. Gravity acts on the
+//! bodies separately.
+
+use super::FlowField;
+use crate::dem::bodies::BodySet;
+use crate::dem::floes::{ExternalForces, FloeSim};
+use crate::math::{GRAVITY_MPS2, Real, Vector3};
+
+/// The drag and damping coefficients.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HydroCoefficients {
+    /// Form drag coefficient of the submerged edges, C_d.
+    pub form_drag: Real,
+    /// Skin friction coefficient of the bottom, C_f.
+    pub skin_friction: Real,
+    /// Drag coefficient of the plate moving normal to itself, C_z.
+    pub vertical_drag: Real,
+    /// Linear heave damping as a fraction of critical, zeta.
+    pub heave_damping_ratio: Real,
+}
+
+impl Default for HydroCoefficients {
+    /// C_d = 1.0: a flat plate's edge meeting the flow broadside; Hoerner (1965, Fluid-Dynamic
+    /// Drag, ch. 3) gives 1.0-1.2 for blunt two-dimensional bodies. C_f = 0.004: the ITTC-1957
+    /// line at the Reynolds numbers of model floes (1e4-1e5) gives 0.008-0.004 for a smooth
+    /// surface. C_z = 1.2: a plate normal to the flow (Hoerner). zeta = 0.1: wave radiation of
+    /// a heaving thin plate is weak; this bounds the otherwise undamped small oscillations.
+    fn default() -> Self {
+        HydroCoefficients {
+            form_drag: 1.0,
+            skin_friction: 0.004,
+            vertical_drag: 1.2,
+            heave_damping_ratio: 0.1,
+        }
+    }
+}
+
+impl From<&crate::scene::Hydrodynamics> for HydroCoefficients {
+    fn from(h: &crate::scene::Hydrodynamics) -> Self {
+        HydroCoefficients {
+            form_drag: h.form_drag_coefficient.get(),
+            skin_friction: h.skin_friction_coefficient.get(),
+            vertical_drag: h.vertical_drag_coefficient.get(),
+            heave_damping_ratio: h.heave_damping_ratio.get(),
+        }
+    }
+}
+
+/// The fluid force model for a floe field in a flow.
+pub struct FloeFluidForces<F: FlowField> {
+    /// The flow.
+    pub flow: F,
+    /// Water density, kg/m^3.
+    pub water_density_kg_m3: Real,
+    /// Coefficients.
+    pub coefficients: HydroCoefficients,
+    /// Floe sizes (a, b, h), m.
+    pub sizes: Vec<Vector3>,
+    /// Column centres of each floe in its body frame (the composite sphere offsets).
+    pub columns: Vec<Vec<Vector3>>,
+}
+
+impl<F: FlowField> FloeFluidForces<F> {
+    /// The model for the floes of `sim` in `flow` (it copies their sizes and columns, so the
+    /// simulation stays free to step).
+    pub fn new(
+        sim: &FloeSim,
+        flow: F,
+        water_density_kg_m3: Real,
+        coefficients: HydroCoefficients,
+    ) -> Self {
+        FloeFluidForces {
+            flow,
+            water_density_kg_m3,
+            coefficients,
+            sizes: sim.size.clone(),
+            columns: (0..sim.bodies.len())
+                .map(|k| sim.sphere_offset[sim.body_spheres[k]..sim.body_spheres[k + 1]].to_vec())
+                .collect(),
+        }
+    }
+}
+
+impl<F: FlowField> ExternalForces for FloeFluidForces<F> {
+    fn add(&self, b: &BodySet, i: usize, t: Real, force: &mut Vector3, torque: &mut Vector3) {
+        let rho = self.water_density_kg_m3;
+        let c = &self.coefficients;
+        let size = self.sizes[i];
+        let (a, w, h) = (size.x, size.y, size.z);
+        let q = b.q[i];
+        let (u, v, n) = (q * Vector3::x(), q * Vector3::y(), q * Vector3::z());
+        let columns = &self.columns[i];
+        let count = columns.len() as Real;
+        let area = a * w / count;
+        // Vertical half extent of a column: the plate's thickness and the column's own extent
+        // projected on z.
+        let (ca, cb) = (a / count.sqrt(), w / count.sqrt());
+        let half_z = 0.5 * (h * n.z.abs() + ca * u.z.abs() + cb * v.z.abs());
+        let heave_k = rho * GRAVITY_MPS2 * a * w;
+        let linear = 2.0 * c.heave_damping_ratio * (heave_k * b.mass[i]).sqrt() / count;
+        let mut submerged_total = 0.0;
+        for o in columns {
+            let arm = q * o;
+            let p = b.x[i] + arm;
+            let water = self.flow.sample(&p, t);
+            let bottom = p.z - half_z;
+            let fraction = ((water.surface_z - bottom) / (2.0 * half_z)).clamp(0.0, 1.0);
+            if fraction == 0.0 {
+                continue;
+            }
+            submerged_total += fraction;
+            let wet_top = (p.z + half_z).min(water.surface_z);
+            // Buoyancy at the submerged part's centre, skin friction on the bottom face,
+            // vertical drag at the column's centre.
+            let centre = Vector3::new(p.x, p.y, 0.5 * (bottom + wet_top));
+            let buoyancy = Vector3::new(0.0, 0.0, rho * GRAVITY_MPS2 * area * h * fraction);
+            let u_rel = b.v[i] + b.w[i].cross(&arm) - water.velocity;
+            let u_n = n * u_rel.dot(&n);
+            let u_t = u_rel - u_n;
+            let friction = -0.5 * rho * c.skin_friction * area * fraction * u_t.norm() * u_t;
+            let vertical =
+                -(0.5 * rho * c.vertical_drag * area * u_n.norm() + linear) * fraction * u_n;
+            *force += buoyancy + friction + vertical;
+            *torque += (centre - b.x[i]).cross(&buoyancy)
+                + (p - n * (0.5 * h) - b.x[i]).cross(&friction)
+                + arm.cross(&vertical);
+        }
+        if submerged_total > 0.0 {
+            // Form drag on the submerged edges, at the centre.
+            let fraction = submerged_total / count;
+            let water = self.flow.sample(&b.x[i], t);
+            let mut u_h = b.v[i] - water.velocity;
+            u_h.z = 0.0;
+            let speed = u_h.norm();
+            if speed > 0.0 {
+                let dir = u_h / speed;
+                let across = a * u.cross(&dir).z.abs() + w * v.cross(&dir).z.abs();
+                let edge = fraction * h * across;
+                *force -= 0.5 * rho * c.form_drag * edge * speed * u_h;
+            }
+        }
+    }
+
+    fn wakes(&self, b: &BodySet, i: usize, t: Real) -> bool {
+        self.flow.moving_at(&b.x[i], t)
+    }
+}

@@ -1,0 +1,64 @@
+//! The water around the floes (one-way coupling, paper §1.3: the ice does not change the flow).
+//!
+//! A flow model is a [`FlowField`]: the fluid velocity and the free-surface height at a point.
+//! [`floe_forces::FloeFluidForces`] turns any flow field into forces on the floes (buoyancy,
+//! form drag, skin friction, heave/roll/pitch damping), so every flow model feeds the same
+//! force model: still water, a uniform current, the potential flow around the hull, or
+//! values sampled by OpenFOAM.
+
+pub mod floe_forces;
+
+use crate::math::{Real, Vector3};
+
+/// What the floe force model needs to know about the water at a point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FluidSample {
+    /// Fluid velocity, m/s.
+    pub velocity: Vector3,
+    /// Height of the free surface above the calm level, m.
+    pub surface_z: Real,
+}
+
+/// A flow model.
+pub trait FlowField: Sync {
+    /// The water at horizontal position (x, y) of the tank frame at time `t`.
+    fn sample(&self, p: &Vector3, t: Real) -> FluidSample;
+
+    /// Whether the water at `p` moves at time `t` (used to wake sleeping floes).
+    fn moving_at(&self, p: &Vector3, t: Real) -> bool {
+        self.sample(p, t).velocity != Vector3::zeros()
+    }
+}
+
+/// Calm water: no current, flat surface at z = 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StillWater;
+
+impl FlowField for StillWater {
+    fn sample(&self, _: &Vector3, _: Real) -> FluidSample {
+        FluidSample {
+            velocity: Vector3::zeros(),
+            surface_z: 0.0,
+        }
+    }
+
+    fn moving_at(&self, _: &Vector3, _: Real) -> bool {
+        false
+    }
+}
+
+/// A uniform current with a flat surface at z = 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UniformCurrent {
+    /// Current velocity, m/s.
+    pub velocity: Vector3,
+}
+
+impl FlowField for UniformCurrent {
+    fn sample(&self, _: &Vector3, _: Real) -> FluidSample {
+        FluidSample {
+            velocity: self.velocity,
+            surface_z: 0.0,
+        }
+    }
+}

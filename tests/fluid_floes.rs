@@ -1,0 +1,184 @@
+//! Fluid forces on floes (one-way, paper §1.3):
+//! - a floe at rest at its floating equilibrium in still water stays there (drift below
+//!   1e-4 m over 10 s), composite and rounded plate;
+//! - a floe dropped from above the water settles, level, to the centre height
+//!   h/2 - (rho_ice / rho_water) h;
+//! - the drag on a floe held in a uniform current is the formula's
+//!   1/2 rho (C_d A_edge + C_f A_bottom) U^2 with the submerged fraction rho_ice / rho_water;
+//! - a free floe in the current is carried at the current's speed.
+
+use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+use packice::dem::floes::{ExternalForces, FloeModel, FloeSim, FloeSimBuilder};
+use packice::dem::spheres::SphereInteractions;
+use packice::fluid::floe_forces::{FloeFluidForces, HydroCoefficients};
+use packice::fluid::{StillWater, UniformCurrent};
+use packice::math::{GRAVITY_MPS2, Real, Rotation, Vector3};
+
+const RHO_W: Real = 999.1;
+const RHO_I: Real = 917.0;
+const H: Real = 0.02;
+
+fn floe(model: FloeModel, x: Vector3, q: Rotation) -> FloeSim {
+    let ice = Elastic {
+        youngs_modulus_pa: 2e8,
+        poisson_ratio: 0.3,
+    };
+    let p = MaterialPair::new(
+        StiffnessModel::HertzMindlin,
+        ice,
+        ice,
+        0.1,
+        0.5,
+        0.5,
+        DampingRule::Calibrated,
+    );
+    let mut b = FloeSimBuilder::new().model(model);
+    b.floe(
+        x,
+        q,
+        Vector3::zeros(),
+        Vector3::zeros(),
+        Vector3::new(0.125, 0.1, H),
+        RHO_I,
+    );
+    let inter = SphereInteractions {
+        sphere_sphere: p,
+        sphere_wall: p,
+        walls: vec![],
+        gravity: Vector3::zeros(),
+    };
+    b.build(
+        inter,
+        Vector3::new(0.0, 0.0, -GRAVITY_MPS2),
+        None,
+        0.002,
+        2e-4,
+    )
+}
+
+fn floating_z() -> Real {
+    0.5 * H - RHO_I / RHO_W * H
+}
+
+#[test]
+fn floe_at_floating_equilibrium_stays_at_rest_in_still_water() {
+    for model in [FloeModel::Composite, FloeModel::RoundedPlate] {
+        let x0 = Vector3::new(1.0, 0.5, floating_z());
+        let mut sim = floe(
+            model,
+            x0,
+            Rotation::from_axis_angle(&Vector3::z_axis(), 0.7),
+        );
+        let water = FloeFluidForces::new(&sim, StillWater, RHO_W, HydroCoefficients::default());
+        for _ in 0..(10.0 / sim.dt) as usize {
+            sim.step_with(&water).unwrap();
+        }
+        let drift = (sim.bodies.x[0] - x0).norm();
+        assert!(drift < 1e-4, "{model:?}: drifted {drift} m in 10 s");
+    }
+}
+
+#[test]
+fn dropped_floe_settles_level_at_the_floating_draft() {
+    for model in [FloeModel::Composite, FloeModel::RoundedPlate] {
+        let tilt = Rotation::from_axis_angle(&Vector3::x_axis(), 0.05);
+        let mut sim = floe(model, Vector3::new(0.0, 0.0, 0.05), tilt);
+        let water = FloeFluidForces::new(&sim, StillWater, RHO_W, HydroCoefficients::default());
+        for _ in 0..(5.0 / sim.dt) as usize {
+            sim.step_with(&water).unwrap();
+        }
+        let z = sim.bodies.x[0].z;
+        assert!(
+            (z - floating_z()).abs() < 1e-4,
+            "{model:?}: settled at {z}, draft formula {}",
+            floating_z()
+        );
+        let normal = sim.bodies.q[0] * Vector3::z();
+        assert!(
+            normal.z > 1.0 - 1e-6,
+            "{model:?}: not level, normal {normal:?}"
+        );
+        assert!(
+            sim.bodies.v[0].z.abs() < 1e-4,
+            "{model:?}: still heaving at {:?}",
+            sim.bodies.v[0]
+        );
+    }
+}
+
+#[test]
+fn drag_in_a_uniform_current_is_the_formula() {
+    let (a, b) = (0.125, 0.1);
+    let u = 0.2;
+    let c = HydroCoefficients::default();
+    for model in [FloeModel::Composite, FloeModel::RoundedPlate] {
+        let sim = floe(
+            model,
+            Vector3::new(0.0, 0.0, floating_z()),
+            Rotation::identity(),
+        );
+        let current = UniformCurrent {
+            velocity: Vector3::new(u, 0.0, 0.0),
+        };
+        let water = FloeFluidForces::new(&sim, current, RHO_W, c);
+        let (mut f, mut t) = (Vector3::zeros(), Vector3::zeros());
+        water.add(&sim.bodies, 0, 0.0, &mut f, &mut t);
+        let fraction = RHO_I / RHO_W;
+        let expected_x = 0.5
+            * RHO_W
+            * (c.form_drag * fraction * H * b + c.skin_friction * a * b * fraction)
+            * u
+            * u;
+        let weight = RHO_I * a * b * H * GRAVITY_MPS2;
+        assert!(
+            ((f.x - expected_x) / expected_x).abs() < 1e-9,
+            "{model:?}: drag {} N, formula {expected_x} N",
+            f.x
+        );
+        assert!(
+            ((f.z - weight) / weight).abs() < 1e-12,
+            "{model:?}: buoyancy {} N, weight {weight} N",
+            f.z
+        );
+        // No side force; the bottom friction, below the centre of mass, pitches the floe only.
+        assert!(
+            f.y.abs() < 1e-12 && t.x.abs() < 1e-12 && t.z.abs() < 1e-12,
+            "{f:?} {t:?}"
+        );
+        assert!(
+            t.y < 0.0,
+            "a current along +x pitches the bow (+x) down: {t:?}"
+        );
+    }
+}
+
+#[test]
+fn a_free_floe_is_carried_towards_the_current_speed_as_quadratic_drag_says() {
+    // Floe at rest in a current U along its length: m du/dt = k (U - u)^2 with
+    // k = 1/2 rho (C_d f h b + C_f f a b), f = rho_i/rho_w, so the lag is U / (1 + k U t / m).
+    let (a, b) = (0.125, 0.1);
+    let u = 0.2;
+    let c = HydroCoefficients::default();
+    let mut sim = floe(
+        FloeModel::RoundedPlate,
+        Vector3::new(0.0, 0.0, floating_z()),
+        Rotation::identity(),
+    );
+    let current = UniformCurrent {
+        velocity: Vector3::new(u, 0.0, 0.0),
+    };
+    let water = FloeFluidForces::new(&sim, current, RHO_W, c);
+    let t = 5.0;
+    for _ in 0..(t / sim.dt) as usize {
+        sim.step_with(&water).unwrap();
+    }
+    let f = RHO_I / RHO_W;
+    let k = 0.5 * RHO_W * (c.form_drag * f * H * b + c.skin_friction * f * a * b);
+    let m = RHO_I * a * b * H;
+    let expected = u / (1.0 + k * u * t / m);
+    let lag = u - sim.bodies.v[0].x;
+    assert!(
+        ((lag - expected) / expected).abs() < 0.02,
+        "lag {lag} m/s, quadratic drag says {expected} m/s"
+    );
+}
