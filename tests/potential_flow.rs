@@ -108,3 +108,93 @@ fn double_body_hull_flow_has_no_penetration_and_a_flat_free_surface() {
         "beside the midbody: {beside:?}"
     );
 }
+
+#[test]
+fn tabulated_hull_flow_matches_the_panel_solution_and_pushes_a_floe_aside() {
+    use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+    use packice::dem::floes::{FloeModel, FloeSimBuilder};
+    use packice::dem::spheres::SphereInteractions;
+    use packice::fluid::FlowField;
+    use packice::fluid::floe_forces::{FloeFluidForces, HydroCoefficients};
+    use packice::fluid::hull_flow::HullFlow;
+    use packice::math::{GRAVITY_MPS2, Rotation};
+
+    let hull = BulkerHull::build(&ParametricHull {
+        loa_m: 5.0,
+        lpp_m: 4.82,
+        beam_m: 0.72,
+        depth_m: 0.45,
+        draft_m: 0.28,
+        block_coefficient: 0.85,
+        midship_coefficient: 0.99,
+        stations: 30,
+    })
+    .unwrap();
+    let sol = PanelSolution::solve(wetted_panels(&hull.mesh, 0.28), true);
+    let (u, depth) = (1.0, 0.01);
+    let flow = HullFlow::new(&sol, u, 0.0, depth, 1.5, 0.02);
+    // Interpolation against the solution, away from the hull (bilinear on a 2 cm grid).
+    for &(x, y) in &[(5.0, 0.1), (4.0, 0.5), (2.0, 0.6), (-0.5, 0.3), (5.5, -0.4)] {
+        let p = Vector3::new(x, y, -depth);
+        let direct = sol.velocity(&p) * u;
+        let table = flow.sample(&p, 0.0).velocity;
+        assert!(
+            (direct - table).norm() < 0.01 * u,
+            "at ({x}, {y}): {direct:?} vs {table:?}"
+        );
+    }
+    // The ship has moved 1 m after 1 s: the flow moved with it.
+    let later = flow.sample(&Vector3::new(6.0, 0.5, -depth), 1.0).velocity;
+    let now = flow.sample(&Vector3::new(5.0, 0.5, -depth), 0.0).velocity;
+    assert!((later - now).norm() < 1e-12);
+    assert!(flow.moving_at(&Vector3::new(4.9, 0.2, 0.0), 0.0));
+    assert!(!flow.moving_at(&Vector3::new(4.9, 3.0, 0.0), 0.0));
+
+    // A floe ahead of the bow, a little off the centreline, is pushed forwards and aside.
+    let ice = Elastic {
+        youngs_modulus_pa: 2e8,
+        poisson_ratio: 0.3,
+    };
+    let p = MaterialPair::new(
+        StiffnessModel::HertzMindlin,
+        ice,
+        ice,
+        0.1,
+        0.5,
+        0.5,
+        DampingRule::Calibrated,
+    );
+    let mut b = FloeSimBuilder::new().model(FloeModel::RoundedPlate);
+    let z = 0.01 - 917.0 / 999.1 * 0.02;
+    b.floe(
+        Vector3::new(5.1, 0.15, z),
+        Rotation::identity(),
+        Vector3::zeros(),
+        Vector3::zeros(),
+        Vector3::new(0.1, 0.1, 0.02),
+        917.0,
+    );
+    let inter = SphereInteractions {
+        sphere_sphere: p,
+        sphere_wall: p,
+        walls: vec![],
+        gravity: Vector3::zeros(),
+    };
+    let mut sim = b.build(
+        inter,
+        Vector3::new(0.0, 0.0, -GRAVITY_MPS2),
+        None,
+        0.002,
+        2e-4,
+    );
+    let still = HullFlow::new(&sol, 0.3, 0.0, depth, 1.5, 0.05);
+    let water = FloeFluidForces::new(&sim, still, 999.1, HydroCoefficients::default());
+    for _ in 0..(0.5 / sim.dt) as usize {
+        sim.step_with(&water).unwrap();
+    }
+    let v = sim.bodies.v[0];
+    assert!(
+        v.x > 0.0 && v.y > 0.0,
+        "the floe should move ahead and to port: {v:?}"
+    );
+}

@@ -7,6 +7,7 @@
 //! values sampled by OpenFOAM.
 
 pub mod floe_forces;
+pub mod hull_flow;
 pub mod panel;
 
 use crate::math::{Real, Vector3};

@@ -1,0 +1,106 @@
+//! The potential flow around a hull sailing at constant speed along +x, as a [`FlowField`]:
+//! the panel solution for unit speed, scaled by the speed, tabulated once on a horizontal grid
+//! in the ship's frame at the depth of the floes' centres and interpolated bilinearly. Outside
+//! the grid the disturbance is taken as zero (the grid reaches `margin_m` around the hull,
+//! where a full form's disturbance has fallen to a few per cent of the speed).
+
+use rayon::prelude::*;
+
+use super::panel::PanelSolution;
+use super::{FlowField, FluidSample};
+use crate::math::{Real, Vector3};
+
+/// The tabulated flow around a hull moving at `speed_mps` along +x.
+pub struct HullFlow {
+    /// Ship speed, m/s.
+    pub speed_mps: Real,
+    /// x of the hull frame's origin (the AP) at t = 0 in the tank frame, m.
+    pub start_x_m: Real,
+    x0: Real,
+    y0: Real,
+    step: Real,
+    nx: usize,
+    ny: usize,
+    /// Induced velocity per unit speed at the grid points (row-major in x).
+    grid: Vec<Vector3>,
+}
+
+impl HullFlow {
+    /// Tabulates `solution` (hull frame: x from the AP, calm surface at z = 0) on a grid of
+    /// spacing `step_m` covering x in [x_min - margin, x_max + margin] and |y| <= y_max +
+    /// margin, at depth `depth_m` below the surface.
+    pub fn new(
+        solution: &PanelSolution,
+        speed_mps: Real,
+        start_x_m: Real,
+        depth_m: Real,
+        margin_m: Real,
+        step_m: Real,
+    ) -> Self {
+        let (mut xmin, mut xmax, mut ymax) = (Real::INFINITY, Real::NEG_INFINITY, 0.0 as Real);
+        for p in &solution.panels {
+            for c in &p.corners {
+                xmin = xmin.min(c.x);
+                xmax = xmax.max(c.x);
+                ymax = ymax.max(c.y.abs());
+            }
+        }
+        let (x0, y0) = (xmin - margin_m, -(ymax + margin_m));
+        let nx = ((xmax + margin_m - x0) / step_m).ceil() as usize + 1;
+        let ny = ((-2.0 * y0) / step_m).ceil() as usize + 1;
+        let z = -depth_m;
+        // Points inside the hull's waterline carry no floes; they are tabulated all the same.
+        let grid: Vec<Vector3> = (0..nx * ny)
+            .into_par_iter()
+            .map(|k| {
+                let (i, j) = (k % nx, k / nx);
+                let p = Vector3::new(x0 + i as Real * step_m, y0 + j as Real * step_m, z);
+                solution.velocity(&p)
+            })
+            .collect();
+        HullFlow {
+            speed_mps,
+            start_x_m,
+            x0,
+            y0,
+            step: step_m,
+            nx,
+            ny,
+            grid,
+        }
+    }
+
+    /// Induced velocity per unit speed at (x, y) of the hull frame, interpolated.
+    pub fn unit_velocity(&self, x: Real, y: Real) -> Vector3 {
+        let (u, v) = ((x - self.x0) / self.step, (y - self.y0) / self.step);
+        if u < 0.0 || v < 0.0 || u >= (self.nx - 1) as Real || v >= (self.ny - 1) as Real {
+            return Vector3::zeros();
+        }
+        let (i, j) = (u as usize, v as usize);
+        let (fu, fv) = (u - i as Real, v - j as Real);
+        let at = |i: usize, j: usize| self.grid[j * self.nx + i];
+        at(i, j) * ((1.0 - fu) * (1.0 - fv))
+            + at(i + 1, j) * (fu * (1.0 - fv))
+            + at(i, j + 1) * ((1.0 - fu) * fv)
+            + at(i + 1, j + 1) * (fu * fv)
+    }
+
+    /// x of the hull frame's origin at time `t`, m.
+    pub fn hull_x(&self, t: Real) -> Real {
+        self.start_x_m + self.speed_mps * t
+    }
+}
+
+impl FlowField for HullFlow {
+    fn sample(&self, p: &Vector3, t: Real) -> FluidSample {
+        FluidSample {
+            velocity: self.unit_velocity(p.x - self.hull_x(t), p.y) * self.speed_mps,
+            surface_z: 0.0,
+        }
+    }
+
+    /// Wakes floes where the flow moves faster than 1 % of the ship speed.
+    fn moving_at(&self, p: &Vector3, t: Real) -> bool {
+        self.unit_velocity(p.x - self.hull_x(t), p.y).norm() > 0.01
+    }
+}
