@@ -23,5 +23,6 @@ pub mod output;
 pub mod resistance;
 pub mod rng;
 pub mod scene;
+pub mod ship;
 
 pub use error::{Error, Result};
