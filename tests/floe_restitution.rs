@@ -5,7 +5,9 @@
 //! wall and a triangle mesh (the hull path). Without the sharing, the composite face-on impact
 //! rebounded with 0.26.
 
-use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+mod common;
+use common::*;
+
 use packice::dem::floes::{FloeModel, FloeSimBuilder};
 use packice::dem::hull_contact::MeshCollider;
 use packice::dem::spheres::SphereInteractions;
@@ -13,31 +15,10 @@ use packice::dem::walls::Wall;
 use packice::hull::Offsets;
 use packice::math::{Point3, Pose, Real, Rotation, Vector3};
 
-const ICE: Elastic = Elastic {
-    youngs_modulus_pa: 2e8,
-    poisson_ratio: 0.3,
-};
-const RIGID: Elastic = Elastic {
-    youngs_modulus_pa: Real::INFINITY,
-    poisson_ratio: 0.3,
-};
-
-fn pair(a: Elastic, b: Elastic) -> MaterialPair {
-    MaterialPair::new(
-        StiffnessModel::HertzMindlin,
-        a,
-        b,
-        0.0,
-        0.5,
-        0.5,
-        DampingRule::Calibrated,
-    )
-}
-
 fn inter(walls: Vec<Wall>) -> SphereInteractions {
     SphereInteractions {
-        sphere_sphere: pair(ICE, ICE),
-        sphere_wall: pair(ICE, RIGID),
+        sphere_sphere: pair(ICE, ICE, 0.0),
+        sphere_wall: pair(ICE, RIGID, 0.0),
         walls,
         gravity: Vector3::zeros(),
     }
@@ -112,7 +93,7 @@ fn flat_landing_on_a_triangle_mesh_rebounds_with_e() {
     }
     .to_mesh();
     for model in MODELS {
-        let collider = MeshCollider::new(&slab, Pose::identity(), pair(ICE, RIGID)).unwrap();
+        let collider = MeshCollider::new(&slab, Pose::identity(), pair(ICE, RIGID, 0.0)).unwrap();
         let mut b = FloeSimBuilder::new().model(model);
         b.floe(
             Vector3::new(0.0, 0.0, 0.0105),

@@ -5,7 +5,9 @@
 //! - a resting pile of floes stays at rest;
 //! - a run is bit-identical on 1 and 2 threads.
 
-use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+mod common;
+use common::*;
+
 use packice::dem::floes::{FloeSim, FloeSimBuilder};
 use packice::dem::hull_contact::MeshCollider;
 use packice::dem::spheres::SphereInteractions;
@@ -14,26 +16,6 @@ use packice::hull::{HullMesh, Offsets};
 use packice::math::{Point3, Pose, Real, Rotation, Vector3};
 
 const G: Real = 9.81;
-const ICE: Elastic = Elastic {
-    youngs_modulus_pa: 2e8,
-    poisson_ratio: 0.3,
-};
-const RIGID: Elastic = Elastic {
-    youngs_modulus_pa: Real::INFINITY,
-    poisson_ratio: 0.3,
-};
-
-fn pair(a: Elastic, b: Elastic, mu: Real) -> MaterialPair {
-    MaterialPair::new(
-        StiffnessModel::HertzMindlin,
-        a,
-        b,
-        mu,
-        0.5,
-        0.5,
-        DampingRule::Calibrated,
-    )
-}
 
 /// A closed slab, 3 m x 1 m x 0.1 m, whose top face is z = 0 in its own frame.
 fn slab() -> HullMesh {

@@ -4,6 +4,9 @@
 //! text) are refused with a message naming the defect; an inward-facing but consistent STL is
 //! turned outwards; meshio, independently of the Rust code, finds the written hull watertight.
 
+mod common;
+use common::*;
+
 use std::collections::HashSet;
 use std::path::Path;
 
@@ -11,16 +14,10 @@ use packice::hull::stl::{self, StlFormat};
 use packice::hull::{BulkerHull, HullError, HullMesh, ParametricHull};
 use packice::hydrostatics::{Particulars, hydrostatics};
 
-fn paper_hull(cb: f64, stations: usize) -> ParametricHull {
+fn hull_with_cb(cb: f64, stations: usize) -> ParametricHull {
     ParametricHull {
-        loa_m: 5.00,
-        lpp_m: 4.82,
-        beam_m: 0.72,
-        depth_m: 0.45,
-        draft_m: 0.28,
         block_coefficient: cb,
-        midship_coefficient: 0.99,
-        stations,
+        ..paper_hull(stations)
     }
 }
 
@@ -38,7 +35,7 @@ fn euler_characteristic(mesh: &HullMesh) -> i64 {
 #[test]
 fn parametric_hull_meets_the_target_cb_and_is_a_closed_outward_surface() {
     for (cb, stations) in [(0.85, 120), (0.85, 40), (0.80, 120), (0.75, 60)] {
-        let spec = paper_hull(cb, stations);
+        let spec = hull_with_cb(cb, stations);
         let hull = BulkerHull::build(&spec).unwrap();
         hull.mesh.check("parametric").unwrap();
         assert_eq!(euler_characteristic(&hull.mesh), 2, "sphere topology");
@@ -73,7 +70,7 @@ fn parametric_hull_meets_the_target_cb_and_is_a_closed_outward_surface() {
 
 #[test]
 fn unreachable_cb_is_refused() {
-    let err = BulkerHull::build(&paper_hull(0.6, 60)).unwrap_err();
+    let err = BulkerHull::build(&hull_with_cb(0.6, 60)).unwrap_err();
     assert!(matches!(err, HullError::Form(_)));
     assert!(err.to_string().contains("out of reach"), "{err}");
 }
@@ -187,7 +184,7 @@ fn bad_stl_text_names_the_line() {
 
 #[test]
 fn hull_round_trips_through_binary_and_ascii_stl() {
-    let hull = BulkerHull::build(&paper_hull(0.85, 60)).unwrap();
+    let hull = BulkerHull::build(&hull_with_cb(0.85, 60)).unwrap();
     let dir = tempfile::tempdir().unwrap();
     for format in [StlFormat::Binary, StlFormat::Ascii] {
         let path = dir.path().join(format!("{format:?}.stl"));
@@ -203,7 +200,7 @@ fn hull_round_trips_through_binary_and_ascii_stl() {
 
 #[test]
 fn meshio_finds_the_written_hull_watertight_with_the_same_volume() {
-    let hull = BulkerHull::build(&paper_hull(0.85, 60)).unwrap();
+    let hull = BulkerHull::build(&hull_with_cb(0.85, 60)).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("hull.stl");
     stl::write(&hull.mesh, &path, StlFormat::Binary).unwrap();

@@ -8,8 +8,11 @@
 //! - the double body has no vertical velocity on the mirror plane (the calm free surface), and
 //!   the hull pushes the water ahead of the bow forwards and sideways.
 
+mod common;
+use common::*;
+
 use packice::fluid::panel::{PanelSolution, icosphere, wetted_panels};
-use packice::hull::{BulkerHull, ParametricHull};
+use packice::hull::BulkerHull;
 use packice::math::{Point3, Real, Vector3};
 
 fn assert_no_flux(sol: &PanelSolution, p: &packice::fluid::panel::Panel) {
@@ -73,17 +76,7 @@ fn sphere_flow_converges_to_the_dipole_within_one_percent() {
 
 #[test]
 fn double_body_hull_flow_has_no_penetration_and_a_flat_free_surface() {
-    let hull = BulkerHull::build(&ParametricHull {
-        loa_m: 5.0,
-        lpp_m: 4.82,
-        beam_m: 0.72,
-        depth_m: 0.45,
-        draft_m: 0.28,
-        block_coefficient: 0.85,
-        midship_coefficient: 0.99,
-        stations: 30,
-    })
-    .unwrap();
+    let hull = BulkerHull::build(&paper_hull(30)).unwrap();
     let panels = wetted_panels(&hull.mesh, 0.28);
     assert!(panels.len() > 300 && panels.iter().all(|p| p.centroid.z <= 1e-12));
     let sol = PanelSolution::solve(panels, true);
@@ -119,17 +112,7 @@ fn tabulated_hull_flow_matches_the_panel_solution_and_pushes_a_floe_aside() {
     use packice::fluid::hull_flow::HullFlow;
     use packice::math::{GRAVITY_MPS2, Rotation};
 
-    let hull = BulkerHull::build(&ParametricHull {
-        loa_m: 5.0,
-        lpp_m: 4.82,
-        beam_m: 0.72,
-        depth_m: 0.45,
-        draft_m: 0.28,
-        block_coefficient: 0.85,
-        midship_coefficient: 0.99,
-        stations: 30,
-    })
-    .unwrap();
+    let hull = BulkerHull::build(&paper_hull(30)).unwrap();
     let sol = PanelSolution::solve(wetted_panels(&hull.mesh, 0.28), true);
     let (u, depth) = (1.0, 0.01);
     let flow = HullFlow::new(&sol, u, 0.0, depth, 1.5, 0.02);

@@ -13,33 +13,15 @@
 //!   the same share of the kinetic energy (0.683 and 0.686, asserted within 0.05);
 //! - runs are bit-identical on 1 and 2 threads.
 
-use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+mod common;
+use common::*;
+
 use packice::dem::floes::{FloeModel, FloeSim, FloeSimBuilder};
 use packice::dem::spheres::SphereInteractions;
 use packice::dem::walls::Wall;
 use packice::math::{Point3, Real, Rotation, Vector3};
 
 const G: Real = 9.81;
-const ICE: Elastic = Elastic {
-    youngs_modulus_pa: 2e8,
-    poisson_ratio: 0.3,
-};
-const RIGID: Elastic = Elastic {
-    youngs_modulus_pa: Real::INFINITY,
-    poisson_ratio: 0.3,
-};
-
-fn pair(a: Elastic, b: Elastic, mu: Real) -> MaterialPair {
-    MaterialPair::new(
-        StiffnessModel::HertzMindlin,
-        a,
-        b,
-        mu,
-        0.5,
-        0.5,
-        DampingRule::Calibrated,
-    )
-}
 
 fn inter(walls: Vec<Wall>, mu_wall: Real) -> SphereInteractions {
     SphereInteractions {

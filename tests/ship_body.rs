@@ -3,7 +3,10 @@
 //! with the period 2 pi sqrt(m / (rho g A_wp)) of its hydrostatic stiffness (no added mass is
 //! modelled), and in pitch with 2 pi sqrt(I_yy / (rho g V GM_L)), both within 2 %.
 
-use packice::hull::{BulkerHull, ParametricHull};
+mod common;
+use common::*;
+
+use packice::hull::BulkerHull;
 use packice::hydrostatics::Particulars;
 use packice::math::{Real, Vector3};
 use packice::scene::{DofMode, DofModes};
@@ -12,16 +15,7 @@ use packice::ship::ShipBody;
 const RHO: Real = 999.1;
 
 fn ship(damping: Real) -> (packice::hull::HullMesh, ShipBody) {
-    let spec = ParametricHull {
-        loa_m: 5.0,
-        lpp_m: 4.82,
-        beam_m: 0.72,
-        depth_m: 0.45,
-        draft_m: 0.28,
-        block_coefficient: 0.85,
-        midship_coefficient: 0.99,
-        stations: 60,
-    };
+    let spec = paper_hull(60);
     let mesh = BulkerHull::build(&spec).unwrap().mesh;
     let modes = DofModes {
         surge: DofMode::Fixed,

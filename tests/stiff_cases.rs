@@ -5,7 +5,9 @@
 //! fifth of the thickness (2 % at 9 GPa); in the compaction, which jams a dry field, no sphere
 //! passes through another and no floe leaves the box.
 
-use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+mod common;
+use common::*;
+
 use packice::dem::floes::{FloeSim, FloeSimBuilder};
 use packice::dem::hull_contact::MeshCollider;
 use packice::dem::spheres::SphereInteractions;
@@ -14,30 +16,6 @@ use packice::geometry::Aabb2;
 use packice::hull::{HullMesh, Offsets};
 use packice::ice_field::{self, FieldSpec, FloeClass};
 use packice::math::{Point2, Point3, Pose, Real, Rotation, Vector3};
-
-const RIGID: Elastic = Elastic {
-    youngs_modulus_pa: Real::INFINITY,
-    poisson_ratio: 0.3,
-};
-
-fn ice(e: Real) -> Elastic {
-    Elastic {
-        youngs_modulus_pa: e,
-        poisson_ratio: 0.3,
-    }
-}
-
-fn pair(a: Elastic, b: Elastic, mu: Real) -> MaterialPair {
-    MaterialPair::new(
-        StiffnessModel::HertzMindlin,
-        a,
-        b,
-        mu,
-        0.5,
-        0.5,
-        DampingRule::Calibrated,
-    )
-}
 
 fn interactions(e: Real, walls: Vec<Wall>) -> SphereInteractions {
     SphereInteractions {
