@@ -24,5 +24,6 @@ pub mod resistance;
 pub mod rng;
 pub mod scene;
 pub mod ship;
+pub mod stats;
 
 pub use error::{Error, Result};
