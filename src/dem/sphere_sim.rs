@@ -1,7 +1,6 @@
 //! A system of free spheres between flat walls: the peer benchmark's physics, and the test bed
 //! of the contact law.
 
-use super::contact_law::MaterialPair;
 use super::counters::{Stage, StageSeconds};
 use super::neighbours::NeighbourList;
 use super::spheres::{
@@ -251,10 +250,5 @@ impl SphereSim {
                 step,
             },
         })
-    }
-
-    /// The sphere-sphere material.
-    pub fn sphere_material(&self) -> &MaterialPair {
-        &self.interactions.sphere_sphere
     }
 }
