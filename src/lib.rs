@@ -22,6 +22,7 @@ pub mod open_water;
 pub mod output;
 pub mod resistance;
 pub mod rng;
+pub mod run;
 pub mod scene;
 pub mod ship;
 pub mod stats;

@@ -166,79 +166,34 @@ pub fn floe_field(
     agitation_mps: Real,
     steps: usize,
 ) -> Result<FloeBenchReport, crate::Error> {
-    use crate::dem::contact_law::DampingRule;
-    use crate::dem::floes::FloeSimBuilder;
     use crate::ice_field::{self, FieldSpec};
-    use crate::math::Rotation;
     let scene = &loaded.scene;
     let spec = FieldSpec::from_scene(scene);
     let field = ice_field::generate(&spec, scene.seed)?;
-    let h = spec.thickness_m;
     let mut rng = crate::rng::SeededRng::new(scene.seed ^ 0x5eed);
-    let floe_model = match scene.ice.floe_model {
-        crate::scene::FloeModel::Composite => crate::dem::floes::FloeModel::Composite,
-        crate::scene::FloeModel::RoundedPlate => crate::dem::floes::FloeModel::RoundedPlate,
-    };
-    let mut b = FloeSimBuilder::new()
-        .model(floe_model)
-        .sphere_spacing(scene.ice.composite_sphere_spacing.get());
-    for f in &field.floes {
-        let x = Vector3::new(f.rect.centre.x, f.rect.centre.y, 0.5 * h);
-        let q = Rotation::from_axis_angle(&Vector3::z_axis(), f.rect.yaw);
-        let v = Vector3::new(
-            agitation_mps * (2.0 * rng.uniform() - 1.0),
-            agitation_mps * (2.0 * rng.uniform() - 1.0),
-            0.0,
-        );
-        let size = Vector3::new(2.0 * f.rect.half_extents.x, 2.0 * f.rect.half_extents.y, h);
-        b.floe(x, q, v, Vector3::zeros(), size, spec.ice_density_kg_m3);
-    }
-    let ice = Elastic {
-        youngs_modulus_pa: scene.ice.youngs_modulus_pa.get(),
-        poisson_ratio: scene.ice.poisson_ratio.get(),
-    };
-    let rigid = Elastic {
-        youngs_modulus_pa: Real::INFINITY,
-        poisson_ratio: 0.3,
-    };
-    let model = StiffnessModel::HertzMindlin;
-    let c = &scene.contact;
-    let ii = MaterialPair::new(
-        model,
-        ice,
-        ice,
-        c.ice_ice.friction.get(),
-        c.ice_ice.normal_restitution.get(),
-        c.ice_ice.tangential_restitution.get(),
-        DampingRule::Calibrated,
-    );
-    let wall = c.wall_ice.as_ref().unwrap_or(&c.ice_ice);
-    let wi = MaterialPair::new(
-        model,
-        ice,
-        rigid,
-        wall.friction.get(),
-        wall.normal_restitution.get(),
-        wall.tangential_restitution.get(),
-        DampingRule::Calibrated,
-    );
+    let velocities: Vec<Vector3> = (0..field.floes.len())
+        .map(|_| {
+            Vector3::new(
+                agitation_mps * (2.0 * rng.uniform() - 1.0),
+                agitation_mps * (2.0 * rng.uniform() - 1.0),
+                0.0,
+            )
+        })
+        .collect();
+    // On a dry floor at the field's edges: the floes rest at the floor's height.
+    let h = spec.thickness_m;
     let area = spec.area;
-    let interactions = SphereInteractions {
-        sphere_sphere: ii,
-        sphere_wall: wi,
-        walls: Wall::open_box(
-            Point3::new(area.min.x, area.min.y, 0.0),
-            Point3::new(area.max.x, area.max.y, 1.0),
+    let walls = Wall::open_box(
+        Point3::new(
+            area.min.x,
+            area.min.y,
+            field.spec.floating_centre_z_m() - 0.5 * h,
         ),
-        gravity: Vector3::zeros(),
-    };
-    let mut sim = b.build(
-        interactions,
-        Vector3::new(0.0, 0.0, -crate::math::GRAVITY_MPS2),
-        None,
-        0.1 * h,
-        1.0,
+        Point3::new(area.max.x, area.max.y, 1.0),
     );
+    let mut sim = crate::run::world::floe_sim(scene, &field, walls, None, |k| velocities[k]);
+    let ice = crate::run::world::ice_elastic(scene);
+    let floe_model = sim.model;
     let limits = sim.step_limits(
         ice.youngs_modulus_pa,
         ice.poisson_ratio,

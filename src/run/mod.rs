@@ -1,0 +1,5 @@
+//! The resistance run: the ship sails at a prescribed speed from open water through the ice
+//! field (the paper's free-running set-up); the ice resistance is the time average of the
+//! longitudinal ship-ice contact force once the whole ship is in the ice.
+
+pub mod world;

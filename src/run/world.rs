@@ -1,0 +1,136 @@
+//! A scene made into its parts for one run: materials, the floe field as a [`FloeSim`] with
+//! the floes at their floating equilibrium, the hull collider and the ship's body. The same
+//! construction serves `packice run` and `packice bench --floes`.
+
+use crate::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
+use crate::dem::floes::{FloeModel, FloeSim, FloeSimBuilder};
+use crate::dem::hull_contact::MeshCollider;
+use crate::dem::spheres::SphereInteractions;
+use crate::dem::walls::Wall;
+use crate::hull::ShipHull;
+use crate::ice_field::IceField;
+use crate::math::{GRAVITY_MPS2, Point3, Pose, Real, Rotation, Vector3};
+use crate::scene::{self, ContactModel, PairMaterial, Scene};
+use crate::{Error, Result};
+
+/// The ice's elastic constants.
+pub fn ice_elastic(s: &Scene) -> Elastic {
+    Elastic {
+        youngs_modulus_pa: s.ice.youngs_modulus_pa.get(),
+        poisson_ratio: s.ice.poisson_ratio.get(),
+    }
+}
+
+/// The hull's (rigid unless the scene gives a modulus) and the tank walls' (rigid).
+pub fn hull_elastic(s: &Scene) -> Elastic {
+    Elastic {
+        youngs_modulus_pa: s
+            .contact
+            .hull_youngs_modulus_pa
+            .map_or(Real::INFINITY, |e| e.get()),
+        poisson_ratio: s.contact.hull_poisson_ratio.get(),
+    }
+}
+
+/// The scene's stiffness model.
+pub fn stiffness_model(s: &Scene) -> StiffnessModel {
+    match &s.contact.model {
+        ContactModel::HertzMindlin => StiffnessModel::HertzMindlin,
+        ContactModel::Linear {
+            normal_stiffness_n_per_m,
+            tangential_stiffness_n_per_m,
+        } => StiffnessModel::Linear {
+            normal_n_per_m: normal_stiffness_n_per_m.get(),
+            tangential_n_per_m: tangential_stiffness_n_per_m.get(),
+        },
+    }
+}
+
+/// The contact law of a pair type of the scene.
+pub fn material_pair(s: &Scene, a: Elastic, b: Elastic, m: &PairMaterial) -> MaterialPair {
+    MaterialPair::new(
+        stiffness_model(s),
+        a,
+        b,
+        m.friction.get(),
+        m.normal_restitution.get(),
+        m.tangential_restitution.get(),
+        DampingRule::Calibrated,
+    )
+}
+
+/// The scene's floe model.
+pub fn floe_model(s: &Scene) -> FloeModel {
+    match s.ice.floe_model {
+        scene::FloeModel::Composite => FloeModel::Composite,
+        scene::FloeModel::RoundedPlate => FloeModel::RoundedPlate,
+    }
+}
+
+/// The floes of `field` at rest, with velocities from `velocity(k)`, between `walls`, with
+/// the hull `hull` if any; time step 1 s until the caller sets it.
+pub fn floe_sim(
+    s: &Scene,
+    field: &IceField,
+    walls: Vec<Wall>,
+    hull: Option<MeshCollider>,
+    velocity: impl Fn(usize) -> Vector3,
+) -> FloeSim {
+    let h = field.spec.thickness_m;
+    let z = field.spec.floating_centre_z_m();
+    let mut b = FloeSimBuilder::new()
+        .model(floe_model(s))
+        .sphere_spacing(s.ice.composite_sphere_spacing.get());
+    for (k, f) in field.floes.iter().enumerate() {
+        let x = Vector3::new(f.rect.centre.x, f.rect.centre.y, z);
+        let q = Rotation::from_axis_angle(&Vector3::z_axis(), f.rect.yaw);
+        let size = Vector3::new(2.0 * f.rect.half_extents.x, 2.0 * f.rect.half_extents.y, h);
+        b.floe(
+            x,
+            q,
+            velocity(k),
+            Vector3::zeros(),
+            size,
+            field.spec.ice_density_kg_m3,
+        );
+    }
+    let ice = ice_elastic(s);
+    let wall = s.contact.wall_ice.as_ref().unwrap_or(&s.contact.ice_ice);
+    let interactions = SphereInteractions {
+        sphere_sphere: material_pair(s, ice, ice, &s.contact.ice_ice),
+        sphere_wall: material_pair(
+            s,
+            ice,
+            Elastic {
+                youngs_modulus_pa: Real::INFINITY,
+                poisson_ratio: 0.3,
+            },
+            wall,
+        ),
+        walls,
+        gravity: Vector3::zeros(),
+    };
+    b.build(
+        interactions,
+        Vector3::new(0.0, 0.0, -GRAVITY_MPS2),
+        hull,
+        0.1 * h,
+        1.0,
+    )
+}
+
+/// The tank's side and end walls (the water is deep: no floor for floating floes).
+pub fn tank_walls(s: &Scene) -> Vec<Wall> {
+    let (l, w) = (s.tank.length_m.get(), s.tank.width_m.get());
+    let lo = Point3::new(0.0, -0.5 * w, -s.tank.water_depth_m.get());
+    let hi = Point3::new(l, 0.5 * w, s.tank.air_height_m.get());
+    let mut walls = Wall::open_box(lo, hi);
+    walls.retain(|wall| wall.normal != Vector3::z());
+    walls
+}
+
+/// The hull as a collider against the ice, at the identity pose until the run poses it.
+pub fn hull_collider(s: &Scene, hull: &ShipHull) -> Result<MeshCollider> {
+    let pair = material_pair(s, ice_elastic(s), hull_elastic(s), &s.contact.ship_ice);
+    MeshCollider::new(&hull.mesh, Pose::identity(), pair).map_err(|e| Error::Setup(e.to_string()))
+}
