@@ -18,6 +18,10 @@ enum Command {
     /// Generate a pack-ice field (paper §3.2) and write floes.csv, generation.json, a PNG top
     /// view and a VTK file; print the Tab. 3-style count table.
     Generate(cli::generate::Args),
+    /// Sail the scene's ship through its ice field at each speed (experimental: slow, and
+    /// without frames, pictures or checkpoints yet); writes timeseries_U<speed>.csv and
+    /// summary.json.
+    Run(cli::run::Args),
     /// Build (parametric) or check (STL) the scene's hull and write it as STL.
     Hull(cli::hull::HullArgs),
     /// Print the hull's hydrostatics at a draft and trim, and its floating equilibrium.
@@ -44,6 +48,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Generate(args) => cli::generate::run(args),
+        Command::Run(args) => cli::run::run(args),
         Command::Hull(args) => cli::hull::run_hull(args),
         Command::Hydrostatics(args) => cli::hull::run_hydrostatics(args),
         Command::OpenWater(args) => cli::hull::run_open_water(args),

@@ -104,3 +104,39 @@ fn ship_enters_the_ice_pushing_floes_without_passing_through_them() {
         "{last:?}"
     );
 }
+
+#[test]
+fn packice_run_writes_the_time_series_and_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("small.toml");
+    std::fs::write(&scene_path, SCENE).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
+        .args([
+            "run",
+            scene_path.to_str().unwrap(),
+            "--duration",
+            "0.1",
+            "--out",
+        ])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("out/timeseries_U0.500.csv")).unwrap();
+    assert!(csv.starts_with("t_s,bow_x_m,heave_m,pitch_rad,ice_fx_n,"));
+    assert!(csv.lines().count() > 5);
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let speed = &summary["speeds"][0];
+    assert_eq!(speed["speed_mps"], 0.5);
+    // Too short for the whole hull to be in the ice: no ice resistance is claimed.
+    assert!(speed["ice_resistance_n"].is_null());
+    assert!(speed["open_water_resistance_n"].as_f64().unwrap() > 0.0);
+    assert!(speed["steps"].as_u64().unwrap() > 1000);
+}

@@ -3,4 +3,5 @@
 pub mod bench;
 pub mod generate;
 pub mod hull;
+pub mod run;
 pub mod scene;

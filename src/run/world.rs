@@ -134,3 +134,39 @@ pub fn hull_collider(s: &Scene, hull: &ShipHull) -> Result<MeshCollider> {
     let pair = material_pair(s, ice_elastic(s), hull_elastic(s), &s.contact.ship_ice);
     MeshCollider::new(&hull.mesh, Pose::identity(), pair).map_err(|e| Error::Setup(e.to_string()))
 }
+
+/// Stations of the parametric hull used for the potential flow's panels: about 1500 wetted
+/// panels, which a dense solve handles in seconds (the contact mesh is finer).
+pub const PANEL_STATIONS: usize = 30;
+
+/// The hull mesh for the panel method: the parametric hull rebuilt with
+/// [`PANEL_STATIONS`] stations, or the STL as it is.
+pub fn panel_mesh(s: &Scene, hull: &ShipHull) -> Result<crate::hull::HullMesh> {
+    match s.ship.as_ref().map(|ship| &ship.hull) {
+        Some(scene::Hull::Parametric {
+            loa_m,
+            lpp_m,
+            beam_m,
+            depth_m,
+            draft_m,
+            block_coefficient,
+            midship_coefficient,
+            ..
+        }) => {
+            let spec = crate::hull::ParametricHull {
+                loa_m: loa_m.get(),
+                lpp_m: lpp_m.get(),
+                beam_m: beam_m.get(),
+                depth_m: depth_m.get(),
+                draft_m: draft_m.get(),
+                block_coefficient: block_coefficient.get(),
+                midship_coefficient: midship_coefficient.get(),
+                stations: PANEL_STATIONS,
+            };
+            Ok(crate::hull::BulkerHull::build(&spec)
+                .map_err(|e| Error::Setup(e.to_string()))?
+                .mesh)
+        }
+        _ => Ok(hull.mesh.clone()),
+    }
+}
