@@ -59,6 +59,15 @@ struct Summary<'a> {
 }
 
 pub fn run(args: Args) -> Result<()> {
+    // NOTE: as for the bench, the run executes inside the thread pool so that its parallel
+    // loops start from a worker instead of handing over from the main thread each time.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .build()
+        .context("setting up the thread pool")?;
+    pool.install(|| run_in_pool(args))
+}
+
+fn run_in_pool(args: Args) -> Result<()> {
     let loaded = scene::load(&args.scene)?;
     let s = &loaded.scene;
     let Some(ship) = &s.ship else {

@@ -506,11 +506,16 @@ impl FloeSim {
             (s.x[i] - s.x[j]).norm_squared() < reach * reach
         };
         type Counts = (Vec<(u32, u16)>, [u16; MAX_WALLS]);
+        let awake = self.awake_mask();
         let per_body: Vec<Counts> = (0..self.bodies.len())
             .into_par_iter()
             .map(|a| {
                 let mut pairs: Vec<(u32, u16)> = Vec::new();
                 let mut on_walls = [0u16; MAX_WALLS];
+                if awake.is_some_and(|w| !w[a]) {
+                    // A sleeping floe's spheres take no part in the step.
+                    return (pairs, on_walls);
+                }
                 for i in body_spheres[a]..body_spheres[a + 1] {
                     for &j in &index[offsets[i]..offsets[i + 1]] {
                         if touching(i, j as usize) {
