@@ -62,6 +62,8 @@ pub struct ShipHull {
     pub depth_m: Real,
     /// Where it came from.
     pub origin: String,
+    /// The parametric description, for a parametric hull.
+    pub parametric: Option<ParametricHull>,
 }
 
 /// Builds (parametric) or reads and checks (STL) the hull a scene names.
@@ -70,26 +72,8 @@ pub fn from_scene(loaded: &LoadedScene) -> Result<Option<ShipHull>, HullError> {
         return Ok(None);
     };
     match &ship.hull {
-        Hull::Parametric {
-            loa_m,
-            lpp_m,
-            beam_m,
-            depth_m,
-            draft_m,
-            block_coefficient,
-            midship_coefficient,
-            stations,
-        } => {
-            let spec = ParametricHull {
-                loa_m: loa_m.get(),
-                lpp_m: lpp_m.get(),
-                beam_m: beam_m.get(),
-                depth_m: depth_m.get(),
-                draft_m: draft_m.get(),
-                block_coefficient: block_coefficient.get(),
-                midship_coefficient: midship_coefficient.get(),
-                stations: *stations,
-            };
+        Hull::Parametric { .. } => {
+            let spec = ParametricHull::from_scene(&ship.hull).expect("a parametric hull");
             let hull = BulkerHull::build(&spec)?;
             Ok(Some(ShipHull {
                 mesh: hull.mesh,
@@ -98,6 +82,7 @@ pub fn from_scene(loaded: &LoadedScene) -> Result<Option<ShipHull>, HullError> {
                 draft_m: spec.draft_m,
                 depth_m: spec.depth_m,
                 origin: "parametric hull".to_owned(),
+                parametric: Some(spec),
             }))
         }
         Hull::Stl { path, draft_m } => {
@@ -112,6 +97,7 @@ pub fn from_scene(loaded: &LoadedScene) -> Result<Option<ShipHull>, HullError> {
                 draft_m: draft_m.get(),
                 depth_m: hi.z - lo.z,
                 origin: path.display().to_string(),
+                parametric: None,
             }))
         }
     }

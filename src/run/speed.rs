@@ -129,7 +129,7 @@ pub fn run_speed(
     let flow: Box<dyn FlowField> = match &scene.flow {
         Flow::Still => Box::new(StillWater),
         Flow::Potential => {
-            let panels = wetted_panels(&world::panel_mesh(scene, hull)?, hull.draft_m);
+            let panels = wetted_panels(&world::panel_mesh(hull)?, hull.draft_m);
             let solution = PanelSolution::solve(panels, true);
             Box::new(HullFlow::new(&solution, speed, ap_x, depth, 1.5, 0.05))
         }

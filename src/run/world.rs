@@ -141,32 +141,17 @@ pub const PANEL_STATIONS: usize = 30;
 
 /// The hull mesh for the panel method: the parametric hull rebuilt with
 /// [`PANEL_STATIONS`] stations, or the STL as it is.
-pub fn panel_mesh(s: &Scene, hull: &ShipHull) -> Result<crate::hull::HullMesh> {
-    match s.ship.as_ref().map(|ship| &ship.hull) {
-        Some(scene::Hull::Parametric {
-            loa_m,
-            lpp_m,
-            beam_m,
-            depth_m,
-            draft_m,
-            block_coefficient,
-            midship_coefficient,
-            ..
-        }) => {
-            let spec = crate::hull::ParametricHull {
-                loa_m: loa_m.get(),
-                lpp_m: lpp_m.get(),
-                beam_m: beam_m.get(),
-                depth_m: depth_m.get(),
-                draft_m: draft_m.get(),
-                block_coefficient: block_coefficient.get(),
-                midship_coefficient: midship_coefficient.get(),
+pub fn panel_mesh(hull: &ShipHull) -> Result<crate::hull::HullMesh> {
+    match &hull.parametric {
+        Some(spec) => {
+            let coarse = crate::hull::ParametricHull {
                 stations: PANEL_STATIONS,
+                ..spec.clone()
             };
-            Ok(crate::hull::BulkerHull::build(&spec)
+            Ok(crate::hull::BulkerHull::build(&coarse)
                 .map_err(|e| Error::Setup(e.to_string()))?
                 .mesh)
         }
-        _ => Ok(hull.mesh.clone()),
+        None => Ok(hull.mesh.clone()),
     }
 }
