@@ -48,7 +48,7 @@ pub struct ShipBody {
 }
 
 /// The ship's state in the tank frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShipState {
     /// Position of G, m.
     pub g: Vector3,

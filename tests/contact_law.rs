@@ -10,7 +10,7 @@ use packice::dem::contact_law::{
 };
 use packice::dem::sphere_sim::SphereSim;
 use packice::dem::spheres::{SphereInteractions, SphereSet};
-use packice::dem::timestep::{hertz_contact_time, linear_contact_time, rayleigh_time};
+use packice::dem::timestep::{StepLimits, hertz_contact_time, linear_contact_time, rayleigh_time};
 use packice::dem::walls::Wall;
 use packice::math::{Point3, Real, Vector3};
 
@@ -137,6 +137,27 @@ fn textbook_tsuji_damping_rebounds_livelier_than_asked() {
     let (e, _) = head_on(p, 1.0, dt);
     assert!(e > 0.53 && e < 0.57, "e = {e}");
     assert!((p.normal_restitution() - e).abs() < 0.005);
+}
+
+#[test]
+fn restitution_holds_at_the_automatic_step() {
+    // When the contact duration binds, the automatic step takes a contact in 50 steps: the
+    // rebound must be the one asked for within 1 % (measured: Hertz 0.4970, linear 0.5012;
+    // at 20 steps 0.4923 and 0.5100, at 10 steps 0.4790 and 0.5318).
+    let m = RHO * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
+    for (model, v) in [(StiffnessModel::HertzMindlin, 2.0), (linear(), 1.0)] {
+        let p = pair(model, 0.5, 0.0);
+        let contact = match model {
+            StiffnessModel::HertzMindlin => hertz_contact_time(0.5 * m, 0.5 * R, p.y_star, v),
+            StiffnessModel::Linear { normal_n_per_m, .. } => {
+                linear_contact_time(0.5 * m, normal_n_per_m)
+            }
+        };
+        let dt = StepLimits::new(Real::INFINITY, contact).automatic(0.2);
+        assert!((dt - contact / 50.0).abs() < 1e-18);
+        let (e, _) = head_on(p, v, dt);
+        assert!((e - 0.5).abs() < 0.005, "{model:?}: e = {e}");
+    }
 }
 
 #[test]

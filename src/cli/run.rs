@@ -1,18 +1,33 @@
-//! `packice run [SCENE]`: the resistance run, speed by speed.
+//! `packice run [SCENE]`: the resistance run. The speeds run side by side (as many at a time
+//! as there are threads, each on its own thread: their DEM steps are too short to share
+//! well), each writing its time series, frames and pictures; the table comes at the end.
 
-use std::io::Write;
-use std::path::PathBuf;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
-use packice::hull;
-use packice::ice_field::{self, FieldSpec};
-use packice::math::GRAVITY_MPS2;
+use packice::dem::counters::StageSeconds;
+use packice::hull::{self, ShipHull};
+use packice::ice_field::{self, FieldSpec, IceField};
+use packice::math::{GRAVITY_MPS2, Real, Vector3};
 use packice::open_water;
-use packice::run::speed::{SpeedRun, run_speed};
-use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH};
+use packice::output::run_view;
+use packice::output::vtk::{self, PosedBox, PvdEntry};
+use packice::run::channel::ChannelReport;
+use packice::run::speed::{Advance, Prepared, SpeedRun, SpeedRunner};
+use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
 use packice::stats::MeanWithInterval;
+
+/// Raised by Ctrl-C: the speeds stop at their next coupling step and write what they have.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// DEM steps between progress updates.
+const PROGRESS_EVERY: usize = 2000;
 
 /// Arguments of `packice run`.
 #[derive(clap::Args)]
@@ -24,15 +39,18 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     speeds: Option<Vec<f64>>,
     /// Simulated seconds per speed [default: the scene's `time.duration_s`, else until the
-    /// stern has left the ice].
+    /// bow has left the ice].
     #[arg(long)]
     duration: Option<f64>,
     /// Output folder [default: run-<scene name>].
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Record a time-series sample every this many DEM steps.
-    #[arg(long, default_value_t = 100)]
-    record_every: usize,
+    /// Threads [default: all cores]; the speeds share them.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Serialize)]
@@ -46,7 +64,12 @@ struct SpeedSummary {
     wall_s: f64,
     steps: usize,
     dt_s: f64,
+    finished: bool,
     max_hull_overlap_m: f64,
+    floes: usize,
+    ice_mass_kg: (f64, f64),
+    channel: Option<ChannelReport>,
+    stage_seconds: StageSeconds,
 }
 
 #[derive(Serialize)]
@@ -55,19 +78,21 @@ struct Summary<'a> {
     scene: &'a str,
     seed: u64,
     floes: usize,
+    threads: usize,
     speeds: Vec<SpeedSummary>,
 }
 
-pub fn run(args: Args) -> Result<()> {
-    // NOTE: as for the bench, the run executes inside the thread pool so that its parallel
-    // loops start from a worker instead of handing over from the main thread each time.
-    let pool = rayon::ThreadPoolBuilder::new()
-        .build()
-        .context("setting up the thread pool")?;
-    pool.install(|| run_in_pool(args))
+/// What one speed needs from the run.
+struct Shared<'a> {
+    scene: &'a Scene,
+    hull: &'a ShipHull,
+    field: &'a IceField,
+    prepared: &'a Prepared,
+    duration: Option<Real>,
+    out: &'a Path,
 }
 
-fn run_in_pool(args: Args) -> Result<()> {
+pub fn run(args: Args) -> Result<()> {
     let loaded = scene::load(&args.scene)?;
     let s = &loaded.scene;
     let Some(ship) = &s.ship else {
@@ -81,68 +106,319 @@ fn run_in_pool(args: Args) -> Result<()> {
     if let Some(v) = speeds.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
         bail!("--speeds: {v} is not a positive speed");
     }
+    if speeds.is_empty() {
+        bail!("--speeds: no speed given");
+    }
     let duration = args.duration.or_else(|| s.time.duration_s.map(|d| d.get()));
     if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
         bail!("--duration must be a positive number of seconds");
     }
+    let threads = match args.threads {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
     let out = args
         .out
+        .clone()
         .unwrap_or_else(|| PathBuf::from(format!("run-{}", s.name)));
     std::fs::create_dir_all(&out).with_context(|| format!("creating `{}`", out.display()))?;
+    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
+
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
     let kg = ship
         .kg_m
         .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
     let h = open_water::design_hydrostatics(&hull, &s.water, kg);
     let open = open_water::resistance_curve(&hull, &h, &s.water, &speeds);
+    println!(
+        "{}: {} floes, {} speed(s) on {} thread(s); writing {}",
+        s.name,
+        field.floes.len(),
+        speeds.len(),
+        threads,
+        out.display()
+    );
+    let prepared = Prepared::new(s, &hull, &field)?;
+    let shared = Shared {
+        scene: s,
+        hull: &hull,
+        field: &field,
+        prepared: &prepared,
+        duration,
+        out: &out,
+    };
+
+    // Lanes: as many speeds at a time as threads, the rest of the threads shared among them.
+    let lanes = threads.min(speeds.len());
+    let per_lane = (threads / lanes).max(1);
+    // The slowest speed sails longest: start it first.
+    let mut order: Vec<usize> = (0..speeds.len()).collect();
+    order.sort_by(|&a, &b| speeds[a].total_cmp(&speeds[b]));
+    let next = AtomicUsize::new(0);
+    let bars = MultiProgress::with_draw_target(if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    });
+    let results: Mutex<Vec<Option<Result<SpeedRun>>>> =
+        Mutex::new((0..speeds.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..lanes {
+            scope.spawn(|| {
+                let pool = match rayon::ThreadPoolBuilder::new()
+                    .num_threads(per_lane)
+                    .build()
+                {
+                    Ok(p) => p,
+                    Err(e) => {
+                        let k = order[next.fetch_add(1, Ordering::Relaxed).min(order.len() - 1)];
+                        results.lock().expect("no panics")[k] =
+                            Some(Err(anyhow::anyhow!("thread pool: {e}")));
+                        return;
+                    }
+                };
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&k) = order.get(i) else { break };
+                    let r = pool.install(|| run_one(&shared, speeds[k], &bars));
+                    results.lock().expect("no panics")[k] = Some(r);
+                }
+            });
+        }
+    });
+    let results = results.into_inner().expect("no panics");
+
     let mut summary = Summary {
         packice_version: env!("CARGO_PKG_VERSION"),
         scene: &s.name,
         seed: s.seed,
         floes: field.floes.len(),
+        threads,
         speeds: Vec::new(),
     };
-    println!(
-        "{}: {} floes, {} speed(s); writing {}",
-        s.name,
-        field.floes.len(),
-        speeds.len(),
-        out.display()
-    );
-    for (k, &u) in speeds.iter().enumerate() {
-        let r = run_speed(s, &hull, &field, u, duration, args.record_every.max(1))?;
-        write_timeseries(&out.join(format!("timeseries_U{u:.3}.csv")), &r)?;
-        let ow = open[k].holtrop_mennen_n;
-        println!(
-            "  U = {u:.3} m/s: {} steps of {:.2e} s in {:.1} s; ice resistance {}",
-            r.steps,
-            r.dt_s,
-            r.wall_s,
-            r.ice_resistance_n.map_or(
-                "- (the whole hull never was in the ice)".to_owned(),
-                |m| format!("{:.3} +- {:.3} N", m.mean, m.ci95)
-            )
+    let mut errors = Vec::new();
+    for (k, r) in results.into_iter().enumerate() {
+        match r {
+            Some(Ok(r)) => {
+                let ow = open[k].holtrop_mennen_n;
+                summary.speeds.push(SpeedSummary {
+                    speed_mps: r.speed_mps,
+                    froude: r.speed_mps / (GRAVITY_MPS2 * hull.lpp_m).sqrt(),
+                    ice_resistance_n: r.ice_resistance_n,
+                    open_water_resistance_n: ow,
+                    total_resistance_n: r.ice_resistance_n.map(|m| m.mean + ow),
+                    window_s: r.window_s,
+                    wall_s: r.wall_s,
+                    steps: r.steps,
+                    dt_s: r.dt_s,
+                    finished: r.finished,
+                    max_hull_overlap_m: r.max_hull_overlap_m,
+                    floes: r.floes,
+                    ice_mass_kg: r.ice_mass_kg,
+                    channel: r.channel,
+                    stage_seconds: r.stage_seconds,
+                });
+            }
+            Some(Err(e)) => errors.push(format!("U = {} m/s: {e:#}", speeds[k])),
+            None => errors.push(format!("U = {} m/s: not run", speeds[k])),
+        }
+    }
+    let path = out.join("summary.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
+        .with_context(|| format!("writing `{}`", path.display()))?;
+    print_table(&summary, field.spec.thickness_m);
+    if !errors.is_empty() {
+        bail!("{}", errors.join("\n"));
+    }
+    if STOP.load(Ordering::Relaxed) {
+        bail!(
+            "interrupted: the partial results are in `{}`",
+            out.display()
         );
-        summary.speeds.push(SpeedSummary {
-            speed_mps: u,
-            froude: u / (GRAVITY_MPS2 * hull.lpp_m).sqrt(),
-            ice_resistance_n: r.ice_resistance_n,
-            open_water_resistance_n: ow,
-            total_resistance_n: r.ice_resistance_n.map(|m| m.mean + ow),
-            window_s: r.window_s,
-            wall_s: r.wall_s,
-            steps: r.steps,
-            dt_s: r.dt_s,
-            max_hull_overlap_m: r.max_hull_overlap_m,
-        });
-        let path = out.join("summary.json");
-        std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
-            .with_context(|| format!("writing `{}`", path.display()))?;
     }
     Ok(())
 }
 
-fn write_timeseries(path: &std::path::Path, r: &SpeedRun) -> Result<()> {
+/// Runs one speed with its outputs.
+fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRun> {
+    let s = shared.scene;
+    let mut runner = SpeedRunner::new(
+        s,
+        shared.hull,
+        shared.field,
+        shared.prepared,
+        speed,
+        shared.duration,
+    )?;
+    let tag = format!("U{speed:.3}");
+    let frames_dir = shared.out.join("frames").join(&tag);
+    let frame_every = s.output.frame_interval_s.get();
+    let (write_vtk, write_png) = (s.output.vtk, s.output.png);
+    if write_vtk || write_png {
+        std::fs::create_dir_all(&frames_dir)
+            .with_context(|| format!("creating `{}`", frames_dir.display()))?;
+    }
+    let bar = bars.add(ProgressBar::new(runner.total_steps() as u64));
+    bar.set_style(
+        ProgressStyle::with_template("{prefix:>9} [{bar:30}] {percent:>3}% {msg} ETA {eta}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_prefix(format!("{speed:.3} m/s"));
+    let mut pvd = Vec::new();
+    let mut frame = 0usize;
+    let mut next_frame_s = 0.0;
+    let status = loop {
+        if runner.sim.time + 0.5 * runner.sim.dt >= next_frame_s {
+            write_frame(shared, &runner, &frames_dir, &tag, frame, &mut pvd)?;
+            frame += 1;
+            next_frame_s += frame_every;
+        }
+        let to_frame = ((next_frame_s - runner.sim.time) / runner.sim.dt)
+            .ceil()
+            .max(1.0) as usize;
+        let status = runner.advance(to_frame.min(PROGRESS_EVERY), &STOP)?;
+        bar.set_position(runner.progress.step as u64);
+        bar.set_message(format!(
+            "t {:.2}/{:.2} s, {} awake",
+            runner.sim.time,
+            runner.end_time_s(),
+            runner.sim.awake_count()
+        ));
+        if status != Advance::Paused {
+            break status;
+        }
+    };
+    // The last state, then the collection.
+    write_frame(shared, &runner, &frames_dir, &tag, frame, &mut pvd)?;
+    if write_vtk {
+        vtk::write_pvd(&pvd, &shared.out.join(format!("frames_{tag}.pvd")))?;
+    }
+    bar.finish_and_clear();
+    debug_assert_eq!(
+        status == Advance::Finished,
+        runner.progress.step >= runner.total_steps()
+    );
+    let r = runner.finish();
+    write_timeseries(&shared.out.join(format!("timeseries_{tag}.csv")), &r)?;
+    if write_png {
+        run_view::write_force_history(
+            &r.samples,
+            r.window_s,
+            r.ice_resistance_n.map(|m| m.mean),
+            &format!("{}: ice resistance at {speed:.3} m/s", s.name),
+            &shared.out.join(format!("force_{tag}.svg")),
+        )?;
+    }
+    Ok(r)
+}
+
+/// Writes frame `k` of a speed: floes and hull as VTK, the top view as PNG.
+fn write_frame(
+    shared: &Shared,
+    runner: &SpeedRunner,
+    dir: &Path,
+    tag: &str,
+    k: usize,
+    pvd: &mut Vec<PvdEntry>,
+) -> Result<()> {
+    let s = shared.scene;
+    let t = runner.sim.time;
+    let pose = runner.hull_pose();
+    if s.output.vtk {
+        let b = &runner.sim.bodies;
+        let boxes: Vec<PosedBox> = (0..b.len())
+            .map(|i| PosedBox {
+                centre: b.x[i],
+                rotation: b.q[i],
+                size: runner.sim.size[i],
+                id: shared.field.floes[i].id as u32,
+                class: shared.field.floes[i].class as u32,
+            })
+            .collect();
+        let floes = format!("floes_{k:04}.vtp");
+        let hull = format!("hull_{k:04}.vtp");
+        vtk::write_boxes(&boxes, &dir.join(&floes))?;
+        vtk::write_mesh(&shared.hull.mesh, &pose, &dir.join(&hull))?;
+        for (part, file) in [(0, floes), (1, hull)] {
+            pvd.push(PvdEntry {
+                time_s: t,
+                part,
+                file: format!("frames/{tag}/{file}"),
+            });
+        }
+    }
+    if s.output.png {
+        let outline = run_view::waterline_outline(&shared.hull.mesh, shared.hull.draft_m, &pose);
+        let bow = runner.bow_x_m();
+        let length = shared.hull.mesh.bounds().1.x - shared.hull.mesh.bounds().0.x;
+        let half = 0.5 * s.tank.width_m.get();
+        let x = (
+            (bow - length - 2.0).max(0.0),
+            (bow + 2.0).min(s.tank.length_m.get()),
+        );
+        run_view::write_top_view(
+            &runner.floe_tops(),
+            &outline,
+            x,
+            (-half, half),
+            &dir.join(format!("top_{k:04}.png")),
+        )?;
+    }
+    Ok(())
+}
+
+fn print_table(summary: &Summary, thickness_m: Real) {
+    println!(
+        "{:>7}  {:>6}  {:>17}  {:>11}  {:>9}  {:>13}  {:>8}  {:>8}  {:>13}",
+        "U (m/s)",
+        "Fr",
+        "ice R (N, 95 %)",
+        "open R (N)",
+        "total (N)",
+        "window (s)",
+        "steps",
+        "wall (s)",
+        "track/beside C"
+    );
+    for r in &summary.speeds {
+        let ice = r
+            .ice_resistance_n
+            .map_or("-".to_owned(), |m| format!("{:.2} ± {:.2}", m.mean, m.ci95));
+        let total = r
+            .total_resistance_n
+            .map_or("-".to_owned(), |t| format!("{t:.2}"));
+        let channel = r.channel.map_or("-".to_owned(), |c| {
+            format!(
+                "{:.2} / {:.2}",
+                c.track_concentration, c.beside_concentration
+            )
+        });
+        println!(
+            "{:>7.3}  {:>6.3}  {:>17}  {:>11.2}  {:>9}  {:>13}  {:>8}  {:>8.1}  {:>13}{}",
+            r.speed_mps,
+            r.froude,
+            ice,
+            r.open_water_resistance_n,
+            total,
+            format!("{:.2}-{:.2}", r.window_s.0, r.window_s.1),
+            r.steps,
+            r.wall_s,
+            channel,
+            if r.finished { "" } else { "  (interrupted)" }
+        );
+        if r.max_hull_overlap_m > 0.25 * thickness_m {
+            println!(
+                "         warning: a floe reached {:.2e} m into the hull (over h/4)",
+                r.max_hull_overlap_m
+            );
+        }
+    }
+}
+
+fn write_timeseries(path: &Path, r: &SpeedRun) -> Result<()> {
     let file =
         std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
     let mut w = std::io::BufWriter::new(file);
@@ -151,6 +427,8 @@ fn write_timeseries(path: &std::path::Path, r: &SpeedRun) -> Result<()> {
         "t_s,bow_x_m,heave_m,pitch_rad,ice_fx_n,ice_fy_n,ice_fz_n,ice_mx_nm,ice_my_nm,ice_mz_nm,hull_contacts,floes_awake,wall_s"
     )?;
     for x in &r.samples {
+        let f = Vector3::from(x.ice_force_n);
+        let m = Vector3::from(x.ice_moment_nm);
         writeln!(
             w,
             "{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -158,12 +436,12 @@ fn write_timeseries(path: &std::path::Path, r: &SpeedRun) -> Result<()> {
             x.bow_x_m,
             x.heave_m,
             x.pitch_rad,
-            x.ice_force_n[0],
-            x.ice_force_n[1],
-            x.ice_force_n[2],
-            x.ice_moment_nm[0],
-            x.ice_moment_nm[1],
-            x.ice_moment_nm[2],
+            f.x,
+            f.y,
+            f.z,
+            m.x,
+            m.y,
+            m.z,
             x.hull_contacts,
             x.floes_awake,
             x.wall_s

@@ -15,6 +15,8 @@ pub enum Stage {
     Integrate,
     /// NaN and runaway checks.
     Checks,
+    /// Sleeping and waking.
+    Sleep,
 }
 
 /// Accumulated seconds per stage.
@@ -28,6 +30,8 @@ pub struct StageSeconds {
     pub integrate: f64,
     /// Checks, s.
     pub checks: f64,
+    /// Sleeping and waking, s.
+    pub sleep: f64,
 }
 
 impl StageSeconds {
@@ -41,12 +45,13 @@ impl StageSeconds {
             Stage::Forces => self.forces += s,
             Stage::Integrate => self.integrate += s,
             Stage::Checks => self.checks += s,
+            Stage::Sleep => self.sleep += s,
         }
         out
     }
 
     /// Sum of the stages, s.
     pub fn total(&self) -> f64 {
-        self.broad_phase + self.forces + self.integrate + self.checks
+        self.broad_phase + self.forces + self.integrate + self.checks + self.sleep
     }
 }

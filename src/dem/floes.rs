@@ -117,6 +117,9 @@ struct PlateState {
     near_walls: Vec<u8>,
     /// Per floe: a sleeping floe touched by an awake one.
     woken: Vec<AtomicBool>,
+    /// Per floe: its core and the bounding box of its rounded plate, kept from the step in
+    /// which it last moved (a sleeping floe's does not change).
+    shapes: Vec<(Plate, Vector3, Vector3)>,
 }
 
 /// A floe field, walls and optionally a hull.
@@ -168,6 +171,19 @@ pub struct FloeSim {
     pub model: FloeModel,
     plates: Option<PlateState>,
     last_good: Option<FloeSnapshot>,
+    /// Steps between evaluations of the external (fluid) forces, which are held in between
+    /// (1: every step).
+    pub external_every: usize,
+    /// Per floe: its external force and torque at the last evaluation.
+    held: Vec<(Vector3, Vector3)>,
+    /// Per floe: woken since the last evaluation, so evaluated at the next step.
+    held_stale: Vec<bool>,
+    /// Spheres that touched the hull in the last step.
+    hull_touched: Vec<u32>,
+    /// Floes near the hull at the last search (see [`Self::hull_candidates`]).
+    hull_near: Vec<u32>,
+    /// The lightest contact mass (kg) and the smallest sphere radius (m) of the field.
+    contact_scales: (Real, Real),
 }
 
 /// A checked state of the floes, taken every [`SNAPSHOT_EVERY`] steps: what is left to write
@@ -306,6 +322,12 @@ impl FloeSimBuilder {
             model: self.model,
             plates: None,
             last_good: None,
+            external_every: 1,
+            held: Vec::new(),
+            held_stale: Vec::new(),
+            hull_touched: Vec::new(),
+            hull_near: Vec::new(),
+            contact_scales: (Real::INFINITY, Real::INFINITY),
         };
         if sim.model == FloeModel::RoundedPlate {
             let nb = sim.bodies.len();
@@ -319,10 +341,20 @@ impl FloeSimBuilder {
                 wall_history: vec![[[Vector3::zeros(); 4]; MAX_WALLS]; nb],
                 near_walls: Vec::new(),
                 woken: (0..nb).map(|_| AtomicBool::new(false)).collect(),
+                shapes: Vec::new(),
             });
         }
-        sim.awake = vec![true; sim.bodies.len()];
-        sim.calm_time = vec![0.0; sim.bodies.len()];
+        let nb = sim.bodies.len();
+        for k in 0..nb {
+            let s = sim.size[k];
+            let m = floe_contact_mass(sim.bodies.mass[k], s.x, s.y, s.z);
+            sim.contact_scales.0 = sim.contact_scales.0.min(m);
+            sim.contact_scales.1 = sim.contact_scales.1.min(0.5 * s.z);
+        }
+        sim.awake = vec![true; nb];
+        sim.calm_time = vec![0.0; nb];
+        sim.held = vec![(Vector3::zeros(), Vector3::zeros()); nb];
+        sim.held_stale = vec![true; nb];
         sim.update_spheres();
         sim.rebuild();
         sim.forces(&(), 0.0);
@@ -337,6 +369,41 @@ impl FloeSim {
         self.refresh_mask();
     }
 
+    /// Puts every floe to sleep (sleeping must be on): for a field that starts at rest at its
+    /// floating equilibrium, which stays there until something wakes it.
+    pub fn sleep_all(&mut self) {
+        if self.sleep.is_none() {
+            return;
+        }
+        for k in 0..self.bodies.len() {
+            self.awake[k] = false;
+            self.calm_time[k] = 0.0;
+            self.bodies.v[k] = Vector3::zeros();
+            self.bodies.l[k] = Vector3::zeros();
+            self.bodies.w[k] = Vector3::zeros();
+        }
+        self.spheres
+            .v
+            .iter_mut()
+            .for_each(|v| *v = Vector3::zeros());
+        self.spheres
+            .w
+            .iter_mut()
+            .for_each(|w| *w = Vector3::zeros());
+        self.refresh_mask();
+    }
+
+    /// Wakes floe `k`; its external force is evaluated afresh at the next step.
+    fn wake(&mut self, k: usize) -> bool {
+        if self.awake[k] {
+            return false;
+        }
+        self.awake[k] = true;
+        self.calm_time[k] = 0.0;
+        self.held_stale[k] = true;
+        true
+    }
+
     /// Number of floes awake.
     pub fn awake_count(&self) -> usize {
         self.awake.iter().filter(|&&a| a).count()
@@ -347,24 +414,26 @@ impl FloeSim {
     }
 
     fn refresh_mask(&mut self) {
-        if self.sleep.is_none() {
+        if self.sleep.is_none() || self.plates.is_some() {
+            // Rounded plates wake each other through their own flags.
             self.mask = None;
             return;
         }
-        let active = self
-            .sphere_body
-            .iter()
-            .map(|&b| self.awake[b as usize])
-            .collect();
-        let woken = (0..self.sphere_body.len())
-            .map(|_| AtomicBool::new(false))
-            .collect();
-        self.mask = Some(SleepMask { active, woken });
+        let mask = self.mask.get_or_insert_with(|| SleepMask {
+            active: vec![true; self.sphere_body.len()],
+            woken: (0..self.sphere_body.len())
+                .map(|_| AtomicBool::new(false))
+                .collect(),
+        });
+        for (active, &b) in mask.active.iter_mut().zip(&self.sphere_body) {
+            *active = self.awake[b as usize];
+        }
     }
 
     fn update_spheres(&mut self) {
-        if self.plates.is_some() && self.hull.is_none() {
-            // Rounded plates meet only the hull through their spheres.
+        if self.plates.is_some() {
+            // Rounded plates meet only the hull through their spheres: those near it are
+            // posed in the force stage (see [`Self::pose_spheres`]).
             return;
         }
         let b = &self.bodies;
@@ -421,18 +490,7 @@ impl FloeSim {
     /// Steps 4 and 5: contact forces on the spheres, summed per body with gravity and the
     /// external forces.
     fn forces(&mut self, external: &dyn ExternalForces, dt: Real) {
-        let plate_forces = if self.plates.is_some() {
-            // The spheres only meet the hull: start them from zero.
-            if self.hull.is_some() {
-                self.spheres
-                    .f
-                    .par_iter_mut()
-                    .for_each(|f| *f = Vector3::zeros());
-                self.spheres
-                    .t
-                    .par_iter_mut()
-                    .for_each(|t| *t = Vector3::zeros());
-            }
+        let mut plate_forces = if self.plates.is_some() {
             let (forces, stats) = self.plate_forces(dt);
             self.stats = stats;
             Some(forces)
@@ -452,44 +510,144 @@ impl FloeSim {
             );
             None
         };
-        if let Some(hull) = &self.hull {
-            let sleeping = self.mask.as_ref().zip(self.sleep.map(|r| r.hull_margin_m));
-            self.hull_forces = add_mesh_forces(
-                &mut self.spheres,
+        if let Some(candidates) = self.hull_candidates() {
+            if self.plates.is_some() {
+                self.pose_spheres(&candidates);
+            }
+            let hull = self.hull.as_ref().expect("a hull");
+            let (forces, loads) = add_mesh_forces(
+                &self.spheres,
                 &mut self.hull_history,
                 hull,
                 dt,
-                sleeping,
+                &candidates,
+                &self.hull_touched,
                 Some((&self.sphere_body, &self.body_spheres)),
             );
+            self.hull_forces = forces;
+            self.hull_touched = loads.iter().map(|l| l.sphere).collect();
+            for l in loads {
+                let i = l.sphere as usize;
+                match &mut plate_forces {
+                    // Rounded plates meet the hull through their spheres; the plate sums.
+                    Some(pf) => {
+                        let k = self.sphere_body[i] as usize;
+                        let arm = self.spheres.x[i] - self.bodies.x[k];
+                        pf[k].0 += l.force;
+                        pf[k].1 += l.torque + arm.cross(&l.force);
+                    }
+                    None => {
+                        self.spheres.f[i] += l.force;
+                        self.spheres.t[i] += l.torque;
+                    }
+                }
+            }
         }
         let s = &self.spheres;
         let (body_spheres, gravity, time) = (&self.body_spheres, self.gravity, self.time);
         let bodies = &self.bodies;
         let awake = self.awake_mask();
-        let sums: Vec<(Vector3, Vector3)> = (0..bodies.len())
+        // The external forces are evaluated every `external_every` steps (and for floes just
+        // woken), and held in between.
+        let evaluate = self.steps.is_multiple_of(self.external_every.max(1));
+        let held = &self.held;
+        let stale = &self.held_stale;
+        // Per awake floe: total force and torque, and the external part if evaluated afresh.
+        type Sum = (Vector3, Vector3, Option<(Vector3, Vector3)>);
+        let sums: Vec<Option<Sum>> = (0..bodies.len())
             .into_par_iter()
             .map(|k| {
                 if awake.is_some_and(|a| !a[k]) {
-                    return (Vector3::zeros(), Vector3::zeros());
+                    return None;
                 }
-                let (mut force, mut torque) = match &plate_forces {
+                let (mut force, torque) = match &plate_forces {
                     Some(pf) => pf[k],
-                    None => (Vector3::zeros(), Vector3::zeros()),
+                    None => {
+                        let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+                        for i in body_spheres[k]..body_spheres[k + 1] {
+                            force += s.f[i];
+                            torque += s.t[i] + (s.x[i] - bodies.x[k]).cross(&s.f[i]);
+                        }
+                        (force, torque)
+                    }
                 };
                 force += gravity * bodies.mass[k];
-                for i in body_spheres[k]..body_spheres[k + 1] {
-                    force += s.f[i];
-                    torque += s.t[i] + (s.x[i] - bodies.x[k]).cross(&s.f[i]);
-                }
-                external.add(bodies, k, time, &mut force, &mut torque);
-                (force, torque)
+                let fresh = (evaluate || stale[k]).then(|| {
+                    let (mut f, mut t) = (Vector3::zeros(), Vector3::zeros());
+                    external.add(bodies, k, time, &mut f, &mut t);
+                    (f, t)
+                });
+                let (fe, te) = fresh.unwrap_or(held[k]);
+                Some((force + fe, torque + te, fresh))
             })
             .collect();
-        for (k, (f, t)) in sums.into_iter().enumerate() {
+        for (k, sum) in sums.into_iter().enumerate() {
+            let Some((f, t, fresh)) = sum else { continue };
             self.bodies.f[k] = f;
             self.bodies.t[k] = t;
+            if let Some(ft) = fresh {
+                self.held[k] = ft;
+                self.held_stale[k] = false;
+            }
         }
+    }
+
+    /// Puts the spheres `which` where their floes are.
+    fn pose_spheres(&mut self, which: &[u32]) {
+        let b = &self.bodies;
+        let s = &mut self.spheres;
+        for &i in which {
+            let i = i as usize;
+            let k = self.sphere_body[i] as usize;
+            let arm = b.q[k] * self.sphere_offset[i];
+            s.x[i] = b.x[k] + arm;
+            s.v[i] = b.v[k] + b.w[k].cross(&arm);
+            s.w[i] = b.w[k];
+            s.mass[i] = b.mass[k];
+        }
+    }
+
+    /// The spheres that may touch the hull in this step, ascending: those of the awake floes
+    /// near it, and those that touched it in the last step (so that a floe pushed deep in is
+    /// still seen). The floes near the hull are found when the external forces are evaluated:
+    /// those whose centre is within their bounding radius of the hull's surface plus the
+    /// distance they and the hull can close before the next search, taken as twice the
+    /// fastest hull point's and the fastest floe's speeds over that interval.
+    fn hull_candidates(&mut self) -> Option<Vec<u32>> {
+        let hull = self.hull.as_ref()?;
+        let b = &self.bodies;
+        let every = self.external_every.max(1);
+        if self.steps.is_multiple_of(every) || self.hull_near.is_empty() {
+            let fastest = (0..b.len())
+                .filter(|&k| self.awake[k])
+                .map(|k| b.v[k].norm() + b.w[k].norm() * 0.5 * self.size[k].norm())
+                .fold(0.0, Real::max);
+            let slack = 2.0 * (hull.max_point_speed() + fastest) * every as Real * self.dt;
+            let size = &self.size;
+            self.hull_near = (0..b.len())
+                .into_par_iter()
+                .with_min_len(256)
+                .filter(|&k| hull.within(&b.x[k], 0.5 * size[k].norm() + slack))
+                .map(|k| k as u32)
+                .collect();
+            if self.hull_near.is_empty() {
+                // None near: remember that with an entry past the end.
+                self.hull_near.push(u32::MAX);
+            }
+        }
+        let mut near: Vec<u32> = self
+            .hull_near
+            .iter()
+            .map(|&k| k as usize)
+            .filter(|&k| k < b.len() && self.awake[k])
+            .flat_map(|k| (self.body_spheres[k]..self.body_spheres[k + 1]).map(|i| i as u32))
+            .collect();
+        if !self.hull_touched.is_empty() {
+            near.extend_from_slice(&self.hull_touched);
+            near.sort_unstable();
+            near.dedup();
+        }
+        Some(near)
     }
 
     /// How many sphere contacts each pair of floes shares, and how many spheres of each floe
@@ -569,25 +727,32 @@ impl FloeSim {
         let size = &self.size;
         let inter = &self.interactions;
         let awake = self.sleep.map(|_| self.awake.as_slice());
-        // Each floe's core and the bounding box of its rounded plate, once per step.
-        let plates: Vec<(Plate, Vector3, Vector3)> = (0..b.len())
-            .into_par_iter()
-            .map(|k| {
-                let q = b.q[k];
-                let p = Plate::new(
-                    b.x[k],
-                    [q * Vector3::x(), q * Vector3::y(), q * Vector3::z()],
-                    size[k],
-                );
-                let r = Vector3::repeat(0.5 * size[k].z);
-                let (mut lo, mut hi) = (p.c, p.c);
-                for c in p.corners() {
-                    lo = lo.inf(&c);
-                    hi = hi.sup(&c);
-                }
-                (p, lo - r, hi + r)
-            })
-            .collect();
+        // Each moving floe's core and the bounding box of its rounded plate, once per step.
+        let shape = |k: usize| {
+            let q = b.q[k];
+            let p = Plate::new(
+                b.x[k],
+                [q * Vector3::x(), q * Vector3::y(), q * Vector3::z()],
+                size[k],
+            );
+            let r = Vector3::repeat(0.5 * size[k].z);
+            let (mut lo, mut hi) = (p.c, p.c);
+            for c in p.corners() {
+                lo = lo.inf(&c);
+                hi = hi.sup(&c);
+            }
+            (p, lo - r, hi + r)
+        };
+        if p.shapes.len() != b.len() {
+            p.shapes = (0..b.len()).into_par_iter().map(shape).collect();
+        } else {
+            p.shapes
+                .par_iter_mut()
+                .enumerate()
+                .filter(|(k, _)| awake.is_none_or(|a| a[*k]))
+                .for_each(|(k, s)| *s = shape(k));
+        }
+        let plates = &p.shapes;
         let plate = |k: usize| plates[k].0;
         let boxes_meet = |i: usize, j: usize| {
             let (a, b) = (&plates[i], &plates[j]);
@@ -735,7 +900,7 @@ impl FloeSim {
         self.awake_body_steps += self.awake_count() as u64;
         let result = seconds.time(Stage::Checks, || self.check());
         if self.sleep.is_some() {
-            self.update_sleep(external);
+            seconds.time(Stage::Sleep, || self.update_sleep(external));
         }
         self.seconds = seconds;
         result
@@ -745,39 +910,55 @@ impl FloeSim {
     fn update_sleep(&mut self, external: &dyn ExternalForces) {
         let Some(rule) = self.sleep else { return };
         let mut changed = false;
+        let mut woken = Vec::new();
         if let Some(mask) = &self.mask {
             for (i, flag) in mask.woken.iter().enumerate() {
-                if flag.swap(false, std::sync::atomic::Ordering::Relaxed) {
-                    let k = self.sphere_body[i] as usize;
-                    if !self.awake[k] {
-                        self.awake[k] = true;
-                        self.calm_time[k] = 0.0;
-                        changed = true;
-                    }
+                if flag.load(Ordering::Relaxed) {
+                    flag.store(false, Ordering::Relaxed);
+                    woken.push(self.sphere_body[i] as usize);
                 }
             }
         }
         if let Some(p) = &self.plates {
             for (k, flag) in p.woken.iter().enumerate() {
-                if flag.swap(false, std::sync::atomic::Ordering::Relaxed) && !self.awake[k] {
-                    self.awake[k] = true;
-                    self.calm_time[k] = 0.0;
-                    changed = true;
+                if flag.load(Ordering::Relaxed) {
+                    flag.store(false, Ordering::Relaxed);
+                    woken.push(k);
                 }
             }
         }
+        for k in woken {
+            changed |= self.wake(k);
+        }
+        // The flow and the hull's approach wake floes; both change slowly, so they are looked
+        // at when the external forces are evaluated.
+        if self.steps.is_multiple_of(self.external_every.max(1)) {
+            let b = &self.bodies;
+            let hull = self.hull.as_ref();
+            let disturbed: Vec<usize> = (0..b.len())
+                .into_par_iter()
+                .filter(|&k| {
+                    !self.awake[k]
+                        && (hull.is_some_and(|h| {
+                            h.near_box(&b.x[k], 0.5 * self.size[k].norm() + rule.hull_margin_m)
+                        }) || external.wakes(b, k, self.time))
+                })
+                .collect();
+            for k in disturbed {
+                changed |= self.wake(k);
+            }
+        }
         let b = &self.bodies;
-        let touching_hull = |k: usize| -> bool {
-            (self.body_spheres[k]..self.body_spheres[k + 1])
-                .any(|i| self.hull_history[i] != Vector3::zeros())
-        };
+        let mut on_hull: Vec<u32> = self
+            .hull_touched
+            .iter()
+            .map(|&i| self.sphere_body[i as usize])
+            .collect();
+        on_hull.dedup();
+        let touching_hull = |k: usize| on_hull.binary_search(&(k as u32)).is_ok();
+        let mut falling_asleep = Vec::new();
         for k in 0..b.len() {
             if !self.awake[k] {
-                if external.wakes(b, k, self.time) {
-                    self.awake[k] = true;
-                    self.calm_time[k] = 0.0;
-                    changed = true;
-                }
                 continue;
             }
             let reach = 0.5 * self.size[k].xy().norm();
@@ -788,21 +969,20 @@ impl FloeSim {
                 self.calm_time[k] = 0.0;
             }
             if self.calm_time[k] >= rule.duration_s {
-                self.awake[k] = false;
-                changed = true;
+                falling_asleep.push(k);
             }
         }
-        for k in 0..self.bodies.len() {
-            if !self.awake[k] && self.calm_time[k] > 0.0 {
-                // Falling asleep: freeze.
-                self.calm_time[k] = 0.0;
-                self.bodies.v[k] = Vector3::zeros();
-                self.bodies.l[k] = Vector3::zeros();
-                self.bodies.w[k] = Vector3::zeros();
-                for i in self.body_spheres[k]..self.body_spheres[k + 1] {
-                    self.spheres.v[i] = Vector3::zeros();
-                    self.spheres.w[i] = Vector3::zeros();
-                }
+        for k in falling_asleep {
+            // Falling asleep: freeze.
+            self.awake[k] = false;
+            changed = true;
+            self.calm_time[k] = 0.0;
+            self.bodies.v[k] = Vector3::zeros();
+            self.bodies.l[k] = Vector3::zeros();
+            self.bodies.w[k] = Vector3::zeros();
+            for i in self.body_spheres[k]..self.body_spheres[k + 1] {
+                self.spheres.v[i] = Vector3::zeros();
+                self.spheres.w[i] = Vector3::zeros();
             }
         }
         if changed {
@@ -896,15 +1076,12 @@ impl FloeSim {
         impact_speed_mps: Real,
     ) -> StepLimits {
         let b = &self.bodies;
-        let mut lightest = Real::INFINITY;
+        let (lightest, r_min) = self.contact_scales;
         let mut rayleigh = Real::INFINITY;
-        let mut r_min = Real::INFINITY;
         for k in 0..b.len() {
             let s = self.size[k];
-            lightest = lightest.min(floe_contact_mass(b.mass[k], s.x, s.y, s.z));
             let rho = b.mass[k] / (s.x * s.y * s.z);
             rayleigh = rayleigh.min(rayleigh_time(0.5 * s.z, rho, youngs_pa, poisson));
-            r_min = r_min.min(0.5 * s.z);
         }
         let v = impact_speed_mps.max(1e-3);
         let duration = |pair: &MaterialPair, m_star: Real, r_star: Real| match pair.model {

@@ -4,15 +4,13 @@
 //! the direction to the closest surface point. One contact per sphere, with its own
 //! tangential history.
 
-use std::sync::atomic::Ordering;
-
 use parry3d_f64::math::Vector as PVector;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use rayon::prelude::*;
 
 use super::contact_law::{ContactGeometry, MaterialPair, contact_force};
-use super::spheres::{SleepMask, SphereSet};
+use super::spheres::SphereSet;
 use crate::hull::{HullError, HullMesh};
 use crate::math::{Point3, Pose, Real, Vector3};
 
@@ -65,9 +63,31 @@ impl MeshCollider {
             .all(|k| local[k] >= self.local_min[k] - reach && local[k] <= self.local_max[k] + reach)
     }
 
+    /// The fastest speed of any point of the mesh's bounding box, m/s.
+    pub fn max_point_speed(&self) -> Real {
+        let r = self.local_min.norm().max(self.local_max.norm());
+        self.velocity.norm() + self.angular_velocity.norm() * r
+    }
+
+    /// Whether `c` is within `reach` of the mesh's surface (or in its bounding box and inside
+    /// it): one query for a whole floe before its spheres are tested.
+    pub fn within(&self, c: &Vector3, reach: Real) -> bool {
+        if !self.near_box(c, reach) {
+            return false;
+        }
+        let local = self.pose.inverse_transform_point(&Point3::from(*c)).coords;
+        let p = PVector::new(local.x, local.y, local.z);
+        self.mesh
+            .project_local_point_with_max_dist(p, false, reach)
+            .is_some()
+    }
+
     /// Contact of a sphere (centre `c`, radius `r`) with the mesh: the unit normal from the
     /// mesh towards the sphere, the overlap and the contact point, all in the world frame.
-    fn contact(&self, c: &Vector3, r: Real) -> Option<(Vector3, Real, Vector3)> {
+    /// Only a sphere that was `touching` in the last step can be deeper inside than `r` (a
+    /// sphere moves less than its radius in a step), so only then is the full projection
+    /// made when the surface is not within `r`.
+    fn contact(&self, c: &Vector3, r: Real, touching: bool) -> Option<(Vector3, Real, Vector3)> {
         let local = self.pose.inverse_transform_point(&Point3::from(*c)).coords;
         let outside_box =
             (0..3).any(|k| local[k] < self.local_min[k] - r || local[k] > self.local_max[k] + r);
@@ -80,6 +100,9 @@ impl MeshCollider {
             .project_local_point_with_max_dist(p, false, r)
             .or_else(|| {
                 // Deep inside: the closest surface point may be farther than r.
+                if !touching {
+                    return None;
+                }
                 let proj = self.mesh.project_local_point(p, false);
                 proj.is_inside.then_some(proj)
             })?;
@@ -100,99 +123,96 @@ impl MeshCollider {
     }
 }
 
-/// Adds the mesh's contact forces to every sphere's force and torque (updating `history`),
-/// and returns the total force on the mesh, its moment about the mesh frame's origin, the
-/// number of contacts and the largest overlap. With `sleeping`, inactive spheres get no force
-/// but are marked woken when they come within `margin` (m) of the mesh's bounding box. With
-/// `clumps` (the owning body of each sphere, and each body's first sphere), the effective
-/// mass of each contact is shared among the body's spheres touching the mesh, as for contacts
-/// between clumps (see [`super::spheres::ContactShares`]).
+/// The mesh's contact forces on the `candidates` spheres (indices, ascending), updating
+/// `history` (a candidate out of contact has its history cleared; a sphere that touched the
+/// mesh, listed in `were_touching` (ascending), must stay a candidate until it leaves it): the
+/// total force on the mesh, its moment
+/// about the mesh frame's origin, the number of contacts and the largest overlap, and the
+/// force and torque on each sphere in contact. With `clumps` (the owning body of each
+/// sphere, and each body's first sphere), the effective mass of each contact is shared among
+/// the body's spheres touching the mesh, as for contacts between clumps (see
+/// [`super::spheres::ContactShares`]).
 pub fn add_mesh_forces(
-    s: &mut SphereSet,
+    s: &SphereSet,
     history: &mut [Vector3],
     collider: &MeshCollider,
     dt: Real,
-    sleeping: Option<(&SleepMask, Real)>,
+    candidates: &[u32],
+    were_touching: &[u32],
     clumps: Option<(&[u32], &[usize])>,
-) -> MeshForces {
+) -> (MeshForces, Vec<SphereLoad>) {
     let origin = collider.pose.translation.vector;
     let (x, radius) = (&s.x, &s.radius);
     // Narrow phase first, so that each body's contacts can be counted.
-    let contacts: Vec<Option<(Vector3, Real, Vector3)>> = (0..s.len())
-        .into_par_iter()
-        .map(|i| {
-            if let Some((mask, margin)) = sleeping
-                && !mask.active[i]
-            {
-                if collider.near_box(&x[i], radius[i] + margin) {
-                    mask.woken[i].store(true, Ordering::Relaxed);
-                }
-                return None;
-            }
-            collider.contact(&x[i], radius[i])
+    let contacts: Vec<(u32, (Vector3, Real, Vector3))> = candidates
+        .par_iter()
+        .with_min_len(CHUNK)
+        .filter_map(|&i| {
+            let k = i as usize;
+            let touching = were_touching.binary_search(&i).is_ok();
+            collider.contact(&x[k], radius[k], touching).map(|c| (i, c))
         })
         .collect();
-    let share: Vec<u16> = match clumps {
-        Some((sphere_body, body_spheres)) => {
-            let per_body: Vec<u16> = (0..body_spheres.len() - 1)
-                .into_par_iter()
-                .map(|b| {
-                    contacts[body_spheres[b]..body_spheres[b + 1]]
-                        .iter()
-                        .filter(|c| c.is_some())
-                        .count()
-                        .max(1) as u16
-                })
-                .collect();
-            sphere_body.iter().map(|&b| per_body[b as usize]).collect()
+    // Candidates out of contact lose their tangential history (both lists ascend).
+    let mut next = contacts.iter().map(|c| c.0).peekable();
+    for &i in candidates {
+        if next.peek() == Some(&i) {
+            next.next();
+        } else {
+            history[i as usize] = Vector3::zeros();
         }
-        None => vec![1; s.len()],
-    };
-    let (v, w, mass) = (&s.v, &s.w, &s.mass);
-    let partial: Vec<MeshForces> = s
-        .f
-        .par_chunks_mut(CHUNK)
-        .zip(s.t.par_chunks_mut(CHUNK))
-        .zip(history.par_chunks_mut(CHUNK))
-        .enumerate()
-        .map(|(c, ((f, t), h))| {
-            let mut sum = MeshForces::default();
-            for k in 0..f.len() {
-                let i = c * CHUNK + k;
-                let Some((normal, overlap, point)) = contacts[i] else {
-                    if h[k] != Vector3::zeros() {
-                        h[k] = Vector3::zeros();
-                    }
-                    continue;
-                };
-                let lever = radius[i] - overlap;
-                let v_mesh = collider.velocity + collider.angular_velocity.cross(&(point - origin));
-                let v_rel = v[i] - (w[i] * lever).cross(&normal) - v_mesh;
-                let g = ContactGeometry {
-                    normal,
-                    overlap,
-                    r_star: radius[i],
-                    m_star: mass[i] / share[i] as Real,
-                };
-                let cf = contact_force(&collider.pair, &g, v_rel, &mut h[k], dt);
-                f[k] += cf.force;
-                t[k] += (-normal * lever).cross(&cf.force);
-                sum.force -= cf.force;
-                sum.moment -= (point - origin).cross(&cf.force);
-                sum.contacts += 1;
-                sum.max_overlap_m = sum.max_overlap_m.max(overlap);
+    }
+    // Contacts per body: the contacts are in ascending sphere order, so a body's are
+    // consecutive.
+    let mut share = vec![1u16; contacts.len()];
+    if let Some((sphere_body, _)) = clumps {
+        let mut start = 0;
+        while start < contacts.len() {
+            let body = sphere_body[contacts[start].0 as usize];
+            let mut end = start + 1;
+            while end < contacts.len() && sphere_body[contacts[end].0 as usize] == body {
+                end += 1;
             }
-            sum
-        })
-        .collect();
-    partial
-        .into_iter()
-        .fold(MeshForces::default(), |a, b| MeshForces {
-            force: a.force + b.force,
-            moment: a.moment + b.moment,
-            contacts: a.contacts + b.contacts,
-            max_overlap_m: a.max_overlap_m.max(b.max_overlap_m),
-        })
+            share[start..end].fill((end - start) as u16);
+            start = end;
+        }
+    }
+    let mut sum = MeshForces::default();
+    let mut touched = Vec::with_capacity(contacts.len());
+    for (&(i, (normal, overlap, point)), &n) in contacts.iter().zip(&share) {
+        let k = i as usize;
+        let lever = radius[k] - overlap;
+        let v_mesh = collider.velocity + collider.angular_velocity.cross(&(point - origin));
+        let v_rel = s.v[k] - (s.w[k] * lever).cross(&normal) - v_mesh;
+        let g = ContactGeometry {
+            normal,
+            overlap,
+            r_star: radius[k],
+            m_star: s.mass[k] / n as Real,
+        };
+        let cf = contact_force(&collider.pair, &g, v_rel, &mut history[k], dt);
+        touched.push(SphereLoad {
+            sphere: i,
+            force: cf.force,
+            torque: (-normal * lever).cross(&cf.force),
+        });
+        sum.force -= cf.force;
+        sum.moment -= (point - origin).cross(&cf.force);
+        sum.contacts += 1;
+        sum.max_overlap_m = sum.max_overlap_m.max(overlap);
+    }
+    (sum, touched)
+}
+
+/// The force and torque (about its centre) of a contact on one sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphereLoad {
+    /// The sphere.
+    pub sphere: u32,
+    /// Force, N.
+    pub force: Vector3,
+    /// Torque about the sphere's centre, N m.
+    pub torque: Vector3,
 }
 
 /// What the spheres do to a mesh in one force stage.

@@ -4,6 +4,8 @@
 //! the grid the disturbance is taken as zero (the grid reaches `margin_m` around the hull,
 //! where a full form's disturbance has fallen to a few per cent of the speed).
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use super::panel::PanelSolution;
@@ -16,6 +18,13 @@ pub struct HullFlow {
     pub speed_mps: Real,
     /// x of the hull frame's origin (the AP) at t = 0 in the tank frame, m.
     pub start_x_m: Real,
+    /// The flow per unit speed.
+    pub table: Arc<UnitFlowTable>,
+}
+
+/// The induced velocity per unit ship speed on a horizontal grid in the hull's frame (the same
+/// for every speed: the double-body flow scales with it).
+pub struct UnitFlowTable {
     x0: Real,
     y0: Real,
     step: Real,
@@ -26,9 +35,8 @@ pub struct HullFlow {
 }
 
 impl HullFlow {
-    /// Tabulates `solution` (hull frame: x from the AP, calm surface at z = 0) on a grid of
-    /// spacing `step_m` covering x in [x_min - margin, x_max + margin] and |y| <= y_max +
-    /// margin, at depth `depth_m` below the surface.
+    /// Tabulates `solution` (see [`UnitFlowTable::new`]) for a hull at `speed_mps` whose
+    /// frame origin starts at x = `start_x_m`.
     pub fn new(
         solution: &PanelSolution,
         speed_mps: Real,
@@ -37,6 +45,35 @@ impl HullFlow {
         margin_m: Real,
         step_m: Real,
     ) -> Self {
+        let table = UnitFlowTable::new(solution, depth_m, margin_m, step_m);
+        HullFlow::with_table(Arc::new(table), speed_mps, start_x_m)
+    }
+
+    /// The flow of an already tabulated hull at `speed_mps`.
+    pub fn with_table(table: Arc<UnitFlowTable>, speed_mps: Real, start_x_m: Real) -> Self {
+        HullFlow {
+            speed_mps,
+            start_x_m,
+            table,
+        }
+    }
+
+    /// Induced velocity per unit speed at (x, y) of the hull frame, interpolated.
+    pub fn unit_velocity(&self, x: Real, y: Real) -> Vector3 {
+        self.table.unit_velocity(x, y)
+    }
+
+    /// x of the hull frame's origin at time `t`, m.
+    pub fn hull_x(&self, t: Real) -> Real {
+        self.start_x_m + self.speed_mps * t
+    }
+}
+
+impl UnitFlowTable {
+    /// Tabulates `solution` (hull frame: x from the AP, calm surface at z = 0) on a grid of
+    /// spacing `step_m` covering x in [x_min - margin, x_max + margin] and |y| <= y_max +
+    /// margin, at depth `depth_m` below the surface.
+    pub fn new(solution: &PanelSolution, depth_m: Real, margin_m: Real, step_m: Real) -> Self {
         let (mut xmin, mut xmax, mut ymax) = (Real::INFINITY, Real::NEG_INFINITY, 0.0 as Real);
         for p in &solution.panels {
             for c in &p.corners {
@@ -58,9 +95,7 @@ impl HullFlow {
                 solution.velocity(&p)
             })
             .collect();
-        HullFlow {
-            speed_mps,
-            start_x_m,
+        UnitFlowTable {
             x0,
             y0,
             step: step_m,
@@ -83,11 +118,6 @@ impl HullFlow {
             + at(i + 1, j) * (fu * (1.0 - fv))
             + at(i, j + 1) * ((1.0 - fu) * fv)
             + at(i + 1, j + 1) * (fu * fv)
-    }
-
-    /// x of the hull frame's origin at time `t`, m.
-    pub fn hull_x(&self, t: Real) -> Real {
-        self.start_x_m + self.speed_mps * t
     }
 }
 

@@ -2,5 +2,6 @@
 
 pub mod floes_csv;
 pub mod hull_view;
+pub mod run_view;
 pub mod top_view;
 pub mod vtk;

@@ -2,5 +2,6 @@
 //! field (the paper's free-running set-up); the ice resistance is the time average of the
 //! longitudinal ship-ice contact force once the whole ship is in the ice.
 
+pub mod channel;
 pub mod speed;
 pub mod world;

@@ -3,18 +3,24 @@
 //! scene's flow model, and the ship-ice contact force is recorded.
 //!
 //! Each DEM step: pose the hull collider from the ship's state (carried along at the ship's
-//! velocity between ship steps) -> one DEM step of the floes with the fluid forces; every
-//! [`SHIP_STEP_S`] the ship's body steps with the mean ice force and moment of those DEM
-//! steps.
+//! velocity between ship steps) -> one DEM step of the floes with the fluid forces. Every
+//! `time.fluid_interval_s` (the coupling interval) the fluid forces on the floes are evaluated
+//! afresh, the ship's body steps with the mean ice force and moment of the DEM steps since its
+//! last step, and one time-series sample is recorded with those means.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use super::channel::{ChannelReport, FloeTop, channel_report};
 use super::world;
+use crate::dem::counters::StageSeconds;
+use crate::dem::floes::FloeSim;
 use crate::dem::walls::Wall;
 use crate::fluid::floe_forces::{FloeFluidForces, HydroCoefficients};
-use crate::fluid::hull_flow::HullFlow;
+use crate::fluid::hull_flow::{HullFlow, UnitFlowTable};
 use crate::fluid::panel::{PanelSolution, wetted_panels};
 use crate::fluid::{FlowField, StillWater};
 use crate::hull::ShipHull;
@@ -22,17 +28,14 @@ use crate::hydrostatics::Particulars;
 use crate::ice_field::IceField;
 use crate::math::{Pose, Real, Vector3};
 use crate::scene::{DEFAULT_KG_FRACTION_OF_DEPTH, Flow, Scene};
-use crate::ship::ShipBody;
+use crate::ship::{ShipBody, ShipState};
 use crate::stats::{MeanWithInterval, block_average};
 use crate::{Error, Result};
 
-/// Time step of the ship's body, s (the DEM sub-cycles inside it).
-pub const SHIP_STEP_S: Real = 1e-3;
-
-/// One recorded instant.
-#[derive(Clone, Copy, Debug, Serialize)]
+/// One recorded coupling interval: the means over its DEM steps.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Sample {
-    /// Time, s.
+    /// Time at the end of the interval, s.
     pub t_s: Real,
     /// x of the bow, m.
     pub bow_x_m: Real,
@@ -40,13 +43,13 @@ pub struct Sample {
     pub heave_m: Real,
     /// Pitch, rad (bow down positive).
     pub pitch_rad: Real,
-    /// Ice force on the hull, N.
+    /// Mean ice force on the hull over the interval, N.
     pub ice_force_n: [Real; 3],
     /// Its moment about G, N m.
     pub ice_moment_nm: [Real; 3],
-    /// Sphere-hull contacts.
+    /// Sphere-hull contacts at the end of the interval.
     pub hull_contacts: usize,
-    /// Floes awake.
+    /// Floes awake at the end of the interval.
     pub floes_awake: usize,
     /// Wall time since the start of this speed, s.
     pub wall_s: Real,
@@ -57,7 +60,7 @@ pub struct Sample {
 pub struct SpeedRun {
     /// Ship speed, m/s.
     pub speed_mps: Real,
-    /// Recorded samples.
+    /// Recorded samples, one per coupling interval.
     pub samples: Vec<Sample>,
     /// Mean ice resistance (-x force on the hull) with its 95 % interval over the window.
     pub ice_resistance_n: Option<MeanWithInterval>,
@@ -67,166 +70,396 @@ pub struct SpeedRun {
     pub steps: usize,
     /// Time step, s.
     pub dt_s: Real,
-    /// Wall time, s.
+    /// Wall time, s (summed over resumed parts).
     pub wall_s: Real,
     /// Largest sphere-hull overlap, m.
     pub max_hull_overlap_m: Real,
     /// Floes at the end (conserved).
     pub floes: usize,
+    /// Total floe mass at the start and at the end, kg (conserved).
+    pub ice_mass_kg: (Real, Real),
+    /// Wall time per stage of the DEM steps, s.
+    pub stage_seconds: StageSeconds,
+    /// The channel behind the ship at the end.
+    pub channel: Option<ChannelReport>,
+    /// Whether the speed ran to its end (not stopped).
+    pub finished: bool,
 }
 
-/// Runs the scene's ship at `speed` through `field` for `duration_s` (or until the stern has
-/// left the ice), recording every `record_every` steps.
-pub fn run_speed(
-    scene: &Scene,
-    hull: &ShipHull,
-    field: &IceField,
-    speed: Real,
-    duration_s: Option<Real>,
-    record_every: usize,
-) -> Result<SpeedRun> {
-    let ship_cfg = scene
-        .ship
-        .as_ref()
-        .ok_or_else(|| Error::Setup("the scene has no [ship]".into()))?;
-    let rho = scene.water.density_kg_m3.get();
-    let (lo, hi) = hull.mesh.bounds();
-    let kg = ship_cfg
-        .kg_m
-        .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
-    let particulars = Particulars {
-        lpp_m: hull.lpp_m,
-        beam_m: hull.beam_m,
-    };
-    let body = ShipBody::floating_at_design(
-        &hull.mesh,
-        particulars,
-        hull.draft_m,
-        kg,
-        rho,
-        ship_cfg.dof.clone(),
-        speed,
-        0.1,
-    );
-    let ap_x = ship_cfg.start_bow_x_m.get() - hi.x;
-    let mut state = body.at_rest(ap_x);
-    state.v.x = speed;
+/// What every speed of a run shares, computed once: the flow per unit speed.
+pub struct Prepared {
+    /// The potential flow around the hull per unit speed, if the scene's flow model needs it.
+    pub unit_flow: Option<Arc<UnitFlowTable>>,
+}
 
-    let collider = world::hull_collider(scene, hull)?;
-    let walls: Vec<Wall> = world::tank_walls(scene);
-    let mut sim = world::floe_sim(scene, field, walls, Some(collider), |_| Vector3::zeros());
-    sim.enable_sleeping(Default::default());
-    let ice = world::ice_elastic(scene);
-    let limits = sim.step_limits(ice.youngs_modulus_pa, ice.poisson_ratio, 2.0 * speed);
-    sim.dt = match scene.time.dt_s {
-        Some(dt) => limits
-            .check(dt.get())
-            .map_err(|e| Error::Setup(format!("time.dt_s: {e}")))?,
-        None => limits.automatic(scene.time.dt_safety_factor.get()),
-    };
-    let coefficients = HydroCoefficients::from(&scene.ice.hydrodynamics);
-    let depth = 0.5 * field.spec.thickness_m;
-    let flow: Box<dyn FlowField> = match &scene.flow {
-        Flow::Still => Box::new(StillWater),
-        Flow::Potential => {
-            let panels = wetted_panels(&world::panel_mesh(hull)?, hull.draft_m);
-            let solution = PanelSolution::solve(panels, true);
-            Box::new(HullFlow::new(&solution, speed, ap_x, depth, 1.5, 0.05))
-        }
-        Flow::Openfoam { .. } => {
-            return Err(Error::Setup(
-                "flow model `openfoam` runs in the coupled mode, not in `packice run`".into(),
-            ));
-        }
-    };
-    let water = FloeFluidForces::new(&sim, DynFlow(flow.as_ref()), rho, coefficients);
+impl Prepared {
+    /// Solves and tabulates what the scene's flow model needs.
+    pub fn new(scene: &Scene, hull: &ShipHull, field: &IceField) -> Result<Self> {
+        let unit_flow = match &scene.flow {
+            Flow::Potential => {
+                let panels = wetted_panels(&world::panel_mesh(hull)?, hull.draft_m);
+                let solution = PanelSolution::solve(panels, true);
+                let depth = 0.5 * field.spec.thickness_m;
+                Some(Arc::new(UnitFlowTable::new(&solution, depth, 1.5, 0.05)))
+            }
+            _ => None,
+        };
+        Ok(Prepared { unit_flow })
+    }
+}
 
-    let ice_start = field.spec.area.min.x;
-    let ice_end = field.spec.area.max.x;
-    let length = hi.x - lo.x;
-    let end_time = duration_s.unwrap_or((ice_end + length - ship_cfg.start_bow_x_m.get()) / speed);
-    // The window: the whole hull in the ice, until the bow leaves it.
-    let window = (
-        (ice_start + length - ship_cfg.start_bow_x_m.get()) / speed,
-        ((ice_end - ship_cfg.start_bow_x_m.get()) / speed).min(end_time),
-    );
-    let start = Instant::now();
-    let mut samples = Vec::new();
-    let mut resistance = Vec::new();
-    let mut max_overlap: Real = 0.0;
-    let steps = (end_time / sim.dt).ceil() as usize;
-    let g0 = state.g;
-    // The ship's heave and pitch are slow (periods near a second): its body is stepped every
-    // `sub` DEM steps with the mean ice load of those steps, and the hull is carried along at
-    // the ship's velocity in between.
-    let sub = ((SHIP_STEP_S / sim.dt).floor() as usize).max(1);
-    let (mut f_sum, mut m_sum) = (Vector3::zeros(), Vector3::zeros());
-    let mut since_ship = 0usize;
-    for step in 0..steps {
-        let lead = state.v * (since_ship as Real * sim.dt);
-        let rotation = body.rotation(&state);
-        let origin = body.to_tank(&state, &Vector3::zeros()) + lead;
+/// The loop's own state (beside the floes and the ship): what a checkpoint must keep.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Progress {
+    /// DEM steps done.
+    pub step: usize,
+    /// DEM steps since the ship's last step.
+    pub since_ship: usize,
+    /// Sums of the ice force and moment (about G) since the ship's last step.
+    pub f_sum: [Real; 3],
+    /// See `f_sum`.
+    pub m_sum: [Real; 3],
+    /// Samples so far.
+    pub samples: Vec<Sample>,
+    /// Mean ice resistance of each coupling interval inside the window, N.
+    pub resistance: Vec<Real>,
+    /// Largest sphere-hull overlap so far, m.
+    pub max_overlap_m: Real,
+    /// Wall time of the parts before this one, s.
+    pub wall_before_s: Real,
+    /// The ship.
+    pub ship: ShipState,
+}
+
+/// How an [`SpeedRunner::advance`] call ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Advance {
+    /// The speed is done.
+    Finished,
+    /// The step budget of the call is used up.
+    Paused,
+    /// The stop flag was raised.
+    Stopped,
+}
+
+/// One speed, steppable: build it, [`advance`](Self::advance) it (in as many calls as wanted,
+/// with checkpoints in between), then [`finish`](Self::finish) it.
+pub struct SpeedRunner {
+    /// Ship speed, m/s.
+    pub speed_mps: Real,
+    /// The floes.
+    pub sim: FloeSim,
+    /// The loop's state.
+    pub progress: Progress,
+    body: ShipBody,
+    hull_mesh: crate::hull::HullMesh,
+    water: FloeFluidForces<BoxedFlow>,
+    rho: Real,
+    bow_local_x: Real,
+    g0: Vector3,
+    window: (Real, Real),
+    steps: usize,
+    sub: usize,
+    mass0: Real,
+    started: Instant,
+    length_m: Real,
+    beam_m: Real,
+    field_x_m: (Real, Real),
+    field_half_width_m: Real,
+}
+
+impl SpeedRunner {
+    /// Sets up the ship at its start in open water and the field at rest, for `duration_s`
+    /// of simulated time (or until the bow has left the ice).
+    pub fn new(
+        scene: &Scene,
+        hull: &ShipHull,
+        field: &IceField,
+        prepared: &Prepared,
+        speed: Real,
+        duration_s: Option<Real>,
+    ) -> Result<Self> {
+        let ship_cfg = scene
+            .ship
+            .as_ref()
+            .ok_or_else(|| Error::Setup("the scene has no [ship]".into()))?;
+        let rho = scene.water.density_kg_m3.get();
+        let (lo, hi) = hull.mesh.bounds();
+        let kg = ship_cfg
+            .kg_m
+            .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
+        let particulars = Particulars {
+            lpp_m: hull.lpp_m,
+            beam_m: hull.beam_m,
+        };
+        let body = ShipBody::floating_at_design(
+            &hull.mesh,
+            particulars,
+            hull.draft_m,
+            kg,
+            rho,
+            ship_cfg.dof.clone(),
+            speed,
+            0.1,
+        );
+        let start_bow = ship_cfg.start_bow_x_m.get();
+        let ap_x = start_bow - hi.x;
+        let mut ship = body.at_rest(ap_x);
+        ship.v.x = speed;
+
+        let collider = world::hull_collider(scene, hull)?;
+        let walls: Vec<Wall> = world::tank_walls(scene);
+        let mut sim = world::floe_sim(scene, field, walls, Some(collider), |_| Vector3::zeros());
+        sim.enable_sleeping(Default::default());
+        // The field starts at rest at its floating equilibrium, where it stays until the
+        // ship's flow or the ship itself reaches it.
+        sim.sleep_all();
+        let ice = world::ice_elastic(scene);
+        let limits = sim.step_limits(ice.youngs_modulus_pa, ice.poisson_ratio, 2.0 * speed);
+        sim.dt = match scene.time.dt_s {
+            Some(dt) => limits
+                .check(dt.get())
+                .map_err(|e| Error::Setup(format!("time.dt_s: {e}")))?,
+            None => limits.automatic(scene.time.dt_safety_factor.get()),
+        };
+        let coefficients = HydroCoefficients::from(&scene.ice.hydrodynamics);
+        let flow: Box<dyn FlowField + Send> = match &scene.flow {
+            Flow::Still => Box::new(StillWater),
+            Flow::Potential => {
+                let table = prepared
+                    .unit_flow
+                    .clone()
+                    .ok_or_else(|| Error::Setup("the potential flow was not prepared".into()))?;
+                Box::new(HullFlow::with_table(table, speed, ap_x))
+            }
+            Flow::Openfoam { .. } => {
+                return Err(Error::Setup(
+                    "flow model `openfoam` runs in the coupled mode, not in `packice run`".into(),
+                ));
+            }
+        };
+        let water = FloeFluidForces::new(&sim, BoxedFlow(flow), rho, coefficients);
+
+        let ice_start = field.spec.area.min.x;
+        let ice_end = field.spec.area.max.x;
+        let length = hi.x - lo.x;
+        // Nothing after the bow has left the ice is needed.
+        let end_time = duration_s.unwrap_or((ice_end - start_bow) / speed);
+        // The window: the whole hull in the ice, until the bow leaves it.
+        let window = (
+            (ice_start + length - start_bow) / speed,
+            ((ice_end - start_bow) / speed).min(end_time),
+        );
+        // The coupling interval in DEM steps.
+        let sub = ((scene.time.fluid_interval_s.get() / sim.dt).floor() as usize).max(1);
+        sim.external_every = sub;
+        let mass0 = sim.bodies.mass.iter().sum();
+        Ok(SpeedRunner {
+            speed_mps: speed,
+            steps: (end_time / sim.dt).ceil() as usize,
+            sim,
+            progress: Progress {
+                step: 0,
+                since_ship: 0,
+                f_sum: [0.0; 3],
+                m_sum: [0.0; 3],
+                samples: Vec::new(),
+                resistance: Vec::new(),
+                max_overlap_m: 0.0,
+                wall_before_s: 0.0,
+                ship,
+            },
+            g0: ship.g,
+            body,
+            hull_mesh: hull.mesh.clone(),
+            water,
+            rho,
+            bow_local_x: hi.x,
+            window,
+            sub,
+            mass0,
+            started: Instant::now(),
+            length_m: length,
+            beam_m: hull.beam_m,
+            field_x_m: (ice_start, ice_end),
+            field_half_width_m: 0.5 * (field.spec.area.max.y - field.spec.area.min.y),
+        })
+    }
+
+    /// DEM steps of the whole speed.
+    pub fn total_steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Simulated time at the end, s.
+    pub fn end_time_s(&self) -> Real {
+        self.steps as Real * self.sim.dt
+    }
+
+    /// Wall time so far, s (including the parts before a resume).
+    pub fn wall_s(&self) -> Real {
+        self.progress.wall_before_s + self.started.elapsed().as_secs_f64()
+    }
+
+    /// Runs up to `max_steps` DEM steps, or to the end, or until `stop` is raised (checked
+    /// between coupling intervals, so that a stop always lands on a coupling boundary).
+    pub fn advance(&mut self, max_steps: usize, stop: &AtomicBool) -> Result<Advance> {
+        let last = self.steps.min(self.progress.step.saturating_add(max_steps));
+        while self.progress.step < last {
+            if self.progress.since_ship == 0 && stop.load(Ordering::Relaxed) {
+                return Ok(Advance::Stopped);
+            }
+            self.dem_step()?;
+        }
+        Ok(if self.progress.step >= self.steps {
+            Advance::Finished
+        } else {
+            Advance::Paused
+        })
+    }
+
+    fn dem_step(&mut self) -> Result<()> {
+        let p = &mut self.progress;
+        let sim = &mut self.sim;
+        let state = &mut p.ship;
+        let lead = state.v * (p.since_ship as Real * sim.dt);
+        let rotation = self.body.rotation(state);
+        let origin = self.body.to_tank(state, &Vector3::zeros()) + lead;
         let hull_c = sim.hull.as_mut().expect("run has a hull");
         hull_c.pose = Pose::from_parts(origin.into(), rotation);
         hull_c.velocity = state.v + state.w.cross(&(origin - state.g - lead));
         hull_c.angular_velocity = state.w;
-        sim.step_with(&water)
+        sim.step_with(&self.water)
             .map_err(|e| Error::Blowup(e.to_string()))?;
         let f = sim.hull_forces.force;
         let m_g = sim.hull_forces.moment + (origin - state.g - lead).cross(&f);
-        max_overlap = max_overlap.max(sim.hull_forces.max_overlap_m);
-        f_sum += f;
-        m_sum += m_g;
-        since_ship += 1;
-        if since_ship == sub {
-            let k = sub as Real;
-            body.step(
-                &hull.mesh,
-                &mut state,
-                rho,
-                (f_sum / k, m_sum / k),
+        p.max_overlap_m = p.max_overlap_m.max(sim.hull_forces.max_overlap_m);
+        for d in 0..3 {
+            p.f_sum[d] += f[d];
+            p.m_sum[d] += m_g[d];
+        }
+        p.since_ship += 1;
+        p.step += 1;
+        if p.since_ship == self.sub || p.step == self.steps {
+            let k = p.since_ship as Real;
+            let f_mean = Vector3::from(p.f_sum) / k;
+            let m_mean = Vector3::from(p.m_sum) / k;
+            self.body.step(
+                &self.hull_mesh,
+                state,
+                self.rho,
+                (f_mean, m_mean),
                 k * sim.dt,
             );
-            f_sum = Vector3::zeros();
-            m_sum = Vector3::zeros();
-            since_ship = 0;
-        }
-        let t = sim.time;
-        if t >= window.0 && t <= window.1 {
-            resistance.push(-f.x);
-        }
-        if step % record_every == 0 {
-            let lead = state.v * (since_ship as Real * sim.dt);
-            samples.push(Sample {
+            p.f_sum = [0.0; 3];
+            p.m_sum = [0.0; 3];
+            p.since_ship = 0;
+            let t = sim.time;
+            if t >= self.window.0 && t <= self.window.1 {
+                p.resistance.push(-f_mean.x);
+            }
+            let bow = self
+                .body
+                .to_tank(state, &Vector3::new(self.bow_local_x, 0.0, 0.0));
+            p.samples.push(Sample {
                 t_s: t,
-                bow_x_m: body.to_tank(&state, &Vector3::new(hi.x, 0.0, 0.0)).x + lead.x,
-                heave_m: state.g.z - g0.z,
+                bow_x_m: bow.x,
+                heave_m: state.g.z - self.g0.z,
                 pitch_rad: state.angles.y,
-                ice_force_n: [f.x, f.y, f.z],
-                ice_moment_nm: [m_g.x, m_g.y, m_g.z],
+                ice_force_n: f_mean.into(),
+                ice_moment_nm: m_mean.into(),
                 hull_contacts: sim.hull_forces.contacts,
                 floes_awake: sim.awake_count(),
-                wall_s: start.elapsed().as_secs_f64(),
+                wall_s: p.wall_before_s + self.started.elapsed().as_secs_f64(),
             });
         }
+        Ok(())
     }
-    Ok(SpeedRun {
-        speed_mps: speed,
-        samples,
-        ice_resistance_n: block_average(&resistance),
-        window_s: window,
-        steps,
-        dt_s: sim.dt,
-        wall_s: start.elapsed().as_secs_f64(),
-        max_hull_overlap_m: max_overlap,
-        floes: sim.bodies.len(),
-    })
+
+    /// The floes' top views now.
+    pub fn floe_tops(&self) -> Vec<FloeTop> {
+        let b = &self.sim.bodies;
+        (0..b.len())
+            .map(|k| {
+                let axis = b.q[k] * Vector3::x();
+                FloeTop {
+                    centre: b.x[k],
+                    yaw: axis.y.atan2(axis.x),
+                    size: (self.sim.size[k].x, self.sim.size[k].y),
+                }
+            })
+            .collect()
+    }
+
+    /// x of the bow now, m.
+    pub fn bow_x_m(&self) -> Real {
+        let p = &self.progress;
+        let lead = p.ship.v * (p.since_ship as Real * self.sim.dt);
+        self.body
+            .to_tank(&p.ship, &Vector3::new(self.bow_local_x, 0.0, 0.0))
+            .x
+            + lead.x
+    }
+
+    /// The hull's pose now (the collider's).
+    pub fn hull_pose(&self) -> Pose {
+        self.sim.hull.as_ref().map_or(Pose::identity(), |h| h.pose)
+    }
+
+    /// The channel behind the ship now.
+    pub fn channel(&self) -> Option<ChannelReport> {
+        channel_report(
+            &self.floe_tops(),
+            self.bow_x_m() - self.length_m,
+            self.beam_m,
+            self.progress.ship.g.y,
+            self.field_x_m,
+            self.field_half_width_m,
+        )
+    }
+
+    /// The outcome.
+    pub fn finish(self) -> SpeedRun {
+        let wall_s = self.wall_s();
+        let channel = self.channel();
+        let p = &self.progress;
+        SpeedRun {
+            speed_mps: self.speed_mps,
+            ice_resistance_n: block_average(&p.resistance),
+            samples: p.samples.clone(),
+            window_s: self.window,
+            steps: p.step,
+            dt_s: self.sim.dt,
+            wall_s,
+            max_hull_overlap_m: p.max_overlap_m,
+            floes: self.sim.bodies.len(),
+            ice_mass_kg: (self.mass0, self.sim.bodies.mass.iter().sum()),
+            stage_seconds: self.sim.seconds,
+            channel,
+            finished: p.step >= self.steps,
+        }
+    }
+}
+
+/// Runs the scene's ship at `speed` through `field` for `duration_s` (or until the bow has
+/// left the ice), in one go.
+pub fn run_speed(
+    scene: &Scene,
+    hull: &ShipHull,
+    field: &IceField,
+    prepared: &Prepared,
+    speed: Real,
+    duration_s: Option<Real>,
+) -> Result<SpeedRun> {
+    let mut runner = SpeedRunner::new(scene, hull, field, prepared, speed, duration_s)?;
+    runner.advance(usize::MAX, &AtomicBool::new(false))?;
+    Ok(runner.finish())
 }
 
 /// A boxed flow field as a flow field.
-struct DynFlow<'a>(&'a dyn FlowField);
+struct BoxedFlow(Box<dyn FlowField + Send>);
 
-impl FlowField for DynFlow<'_> {
+impl FlowField for BoxedFlow {
     fn sample(&self, p: &Vector3, t: Real) -> crate::fluid::FluidSample {
         self.0.sample(p, t)
     }

@@ -363,15 +363,19 @@ pub struct PairMaterial {
 
 /// Time stepping.
 #[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct Time {
     /// A fixed DEM step, s; absent means the computed stable step. A step above the stable
     /// limit is refused.
     pub dt_s: Option<Positive>,
     /// Fraction of the critical step used for the automatic step.
     pub dt_safety_factor: OpenFraction,
-    /// Simulated time per speed, s; absent means until the stern has left the ice area.
+    /// Simulated time per speed, s; absent means until the bow has left the ice area.
     pub duration_s: Option<Positive>,
+    /// Interval of the fluid coupling, s: the fluid forces on the floes are evaluated this
+    /// often and held over the DEM steps in between (as a CFD-DEM coupling holds them over
+    /// the DEM sub-steps of a CFD step), and the ship's body steps this often.
+    pub fluid_interval_s: Positive,
 }
 
 impl Default for Time {
@@ -380,6 +384,7 @@ impl Default for Time {
             dt_s: None,
             dt_safety_factor: OpenFraction::new(0.2).expect("constant"),
             duration_s: None,
+            fluid_interval_s: Positive::new(1e-3).expect("constant"),
         }
     }
 }
