@@ -7,7 +7,7 @@
 
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
-use packice::run::speed::run_speed;
+use packice::run::speed::{Prepared, run_speed};
 use packice::scene;
 
 const SCENE: &str = r#"
@@ -74,7 +74,9 @@ fn ship_enters_the_ice_pushing_floes_without_passing_through_them() {
     let hull = hull::from_scene(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     let n = field.floes.len();
-    let run = run_speed(s, &hull, &field, 0.5, Some(1.2), 200).unwrap();
+    let prepared = Prepared::new(s, &hull, &field).unwrap();
+    let run = run_speed(s, &hull, &field, &prepared, 0.5, Some(1.2)).unwrap();
+    assert!((run.ice_mass_kg.0 - run.ice_mass_kg.1).abs() < 1e-12 * run.ice_mass_kg.0);
     let h = 0.02;
     println!(
         "{} steps of {:.2e} s in {:.1} s; largest hull overlap {:.2e} m",
@@ -139,4 +141,103 @@ fn packice_run_writes_the_time_series_and_the_summary() {
     assert!(speed["ice_resistance_n"].is_null());
     assert!(speed["open_water_resistance_n"].as_f64().unwrap() > 0.0);
     assert!(speed["steps"].as_u64().unwrap() > 1000);
+}
+
+/// A short ship (1.6 m, beam 0.3 m) through a 2.4 m x 1.4 m field of 0.1 m floes at 60 %,
+/// in the potential flow, until its bow leaves the ice: the track behind it is clear.
+const CHANNEL_SCENE: &str = r#"
+version = 1
+name = "small-channel"
+seed = 11
+
+[tank]
+length_m = 6.0
+width_m = 1.4
+water_depth_m = 2.0
+air_height_m = 1.0
+
+[ship]
+speeds_mps = [0.8]
+start_bow_x_m = 1.9
+
+[ship.hull]
+type = "parametric"
+loa_m = 1.6
+lpp_m = 1.55
+beam_m = 0.30
+depth_m = 0.15
+draft_m = 0.09
+block_coefficient = 0.80
+stations = 30
+
+[ice]
+thickness_m = 0.03
+density_kg_m3 = 917.0
+youngs_modulus_pa = 2.0e8
+poisson_ratio = 0.30
+floe_model = "rounded_plate"
+
+[ice.field]
+x_start_m = 2.0
+length_m = 2.4
+width_m = 1.4
+concentration = 0.60
+
+[[ice.classes]]
+length_m = 0.1
+width_m = 0.1
+probability = 1.0
+
+[contact.ice_ice]
+friction = 0.10
+normal_restitution = 0.5
+tangential_restitution = 0.5
+
+[contact.ship_ice]
+friction = 0.40
+normal_restitution = 0.5
+tangential_restitution = 0.5
+
+[flow]
+model = "potential"
+"#;
+
+#[test]
+fn a_pass_opens_a_channel_and_keeps_every_floe() {
+    let loaded = scene::parse(CHANNEL_SCENE, scene::SceneOrigin::Builtin("small-channel")).unwrap();
+    let s = &loaded.scene;
+    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
+    let prepared = Prepared::new(s, &hull, &field).unwrap();
+    let run = run_speed(s, &hull, &field, &prepared, 0.8, None).unwrap();
+    let h = 0.03;
+    let channel = run.channel.expect("the stern is in the ice at the end");
+    println!(
+        "{} floes, {} steps of {:.2e} s in {:.1} s; overlap {:.2e} m; ice resistance {:?}; {channel:?}",
+        run.floes, run.steps, run.dt_s, run.wall_s, run.max_hull_overlap_m, run.ice_resistance_n
+    );
+    assert!(run.finished);
+    assert_eq!(run.floes, field.floes.len());
+    let (m0, m1) = run.ice_mass_kg;
+    assert!((m0 - m1).abs() < 1e-12 * m0);
+    // No floe passes through the hull.
+    assert!(
+        run.max_hull_overlap_m < 0.25 * h,
+        "{}",
+        run.max_hull_overlap_m
+    );
+    // Beside the track the field keeps about its 60 %; the track is mostly open water.
+    assert!(
+        (channel.beside_concentration - 0.6).abs() < 0.15,
+        "beside {}",
+        channel.beside_concentration
+    );
+    assert!(
+        channel.track_concentration < 0.5 * channel.beside_concentration,
+        "track {} vs beside {}",
+        channel.track_concentration,
+        channel.beside_concentration
+    );
+    let r = run.ice_resistance_n.expect("the whole hull was in the ice");
+    assert!(r.mean > 0.0, "{r:?}");
 }
