@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::math::Real;
 
 /// A mean with its 95 % confidence half-width.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct MeanWithInterval {
     /// Mean.
     pub mean: Real,

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use packice::dem::counters::StageSeconds;
 use packice::hull::{self, ShipHull};
@@ -19,8 +19,8 @@ use packice::open_water;
 use packice::output::run_view;
 use packice::output::vtk::{self, PosedBox, PvdEntry};
 use packice::run::channel::ChannelReport;
-use packice::run::speed::{Advance, Prepared, SpeedRun, SpeedRunner};
-use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
+use packice::run::speed::{Advance, FrameLog, Prepared, SpeedCheckpoint, SpeedRun, SpeedRunner};
+use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, LoadedScene, Scene, SceneOrigin};
 use packice::stats::MeanWithInterval;
 
 /// Raised by Ctrl-C: the speeds stop at their next coupling step and write what they have.
@@ -33,7 +33,7 @@ const PROGRESS_EVERY: usize = 2000;
 #[derive(clap::Args)]
 pub struct Args {
     /// Built-in scene name or path to a scene file.
-    #[arg(default_value = "quick")]
+    #[arg(default_value = "quick", conflicts_with = "resume")]
     scene: String,
     /// Speeds to run, m/s [default: the scene's `ship.speeds_mps`].
     #[arg(long, value_delimiter = ',')]
@@ -51,6 +51,46 @@ pub struct Args {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// Simulated seconds between checkpoints of each speed.
+    #[arg(long, default_value_t = 1.0)]
+    checkpoint_every: f64,
+    /// Continue the interrupted run in DIR (its scene, speeds and duration are the ones it
+    /// was started with; speeds already done are not run again).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["speeds", "duration", "out"])]
+    resume: Option<PathBuf>,
+}
+
+/// What a run was started with, kept in its folder for `--resume`.
+#[derive(Serialize, Deserialize)]
+struct RunManifest {
+    packice_version: String,
+    /// The scene argument (a built-in name or a path).
+    scene_arg: String,
+    /// The scene's text when the run started.
+    scene_source: String,
+    speeds: Vec<f64>,
+    duration_s: Option<f64>,
+}
+
+impl RunManifest {
+    const FILE: &'static str = "run.json";
+
+    fn load_scene(&self) -> Result<LoadedScene> {
+        let path = Path::new(&self.scene_arg);
+        let loaded = if path.is_file() {
+            scene::parse(&self.scene_source, SceneOrigin::File(path.to_path_buf()))?
+        } else {
+            let loaded = scene::load(&self.scene_arg)?;
+            if loaded.source != self.scene_source {
+                bail!(
+                    "the scene `{}` is not the one this run started with",
+                    self.scene_arg
+                );
+            }
+            loaded
+        };
+        Ok(loaded)
+    }
 }
 
 #[derive(Serialize)]
@@ -90,42 +130,110 @@ struct Shared<'a> {
     prepared: &'a Prepared,
     duration: Option<Real>,
     out: &'a Path,
+    checkpoint_every_s: Real,
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let loaded = scene::load(&args.scene)?;
+    // A new run, or the interrupted one in --resume DIR.
+    let (manifest, out) = match &args.resume {
+        Some(dir) => {
+            let path = dir.join(RunManifest::FILE);
+            let text = std::fs::read_to_string(&path).with_context(|| {
+                format!(
+                    "reading `{}` (is `{}` a run folder?)",
+                    path.display(),
+                    dir.display()
+                )
+            })?;
+            let manifest: RunManifest = serde_json::from_str(&text)
+                .with_context(|| format!("reading `{}`", path.display()))?;
+            if manifest.packice_version != env!("CARGO_PKG_VERSION") {
+                bail!(
+                    "the run in `{}` was started by packice {}; this is {}",
+                    dir.display(),
+                    manifest.packice_version,
+                    env!("CARGO_PKG_VERSION")
+                );
+            }
+            (manifest, dir.clone())
+        }
+        None => {
+            let loaded = scene::load(&args.scene)?;
+            let Some(ship) = &loaded.scene.ship else {
+                bail!("{} has no [ship]: nothing to run", loaded.origin);
+            };
+            let speeds = args
+                .speeds
+                .clone()
+                .unwrap_or_else(|| ship.speeds_mps.iter().map(|v| v.get()).collect());
+            if let Some(v) = speeds.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
+                bail!("--speeds: {v} is not a positive speed");
+            }
+            if speeds.is_empty() {
+                bail!("--speeds: no speed given");
+            }
+            let duration = args
+                .duration
+                .or_else(|| loaded.scene.time.duration_s.map(|d| d.get()));
+            if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
+                bail!("--duration must be a positive number of seconds");
+            }
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("run-{}", loaded.scene.name)));
+            let manifest = RunManifest {
+                packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+                scene_arg: args.scene.clone(),
+                scene_source: loaded.source.clone(),
+                speeds,
+                duration_s: duration,
+            };
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("creating `{}`", out.display()))?;
+            // A new run replaces the results and checkpoints of an old one in the folder.
+            for sub in ["results", "checkpoints"] {
+                let dir = out.join(sub);
+                if dir.exists() {
+                    std::fs::remove_dir_all(&dir)
+                        .with_context(|| format!("clearing `{}`", dir.display()))?;
+                }
+            }
+            let path = out.join(RunManifest::FILE);
+            std::fs::write(&path, serde_json::to_string_pretty(&manifest)? + "\n")
+                .with_context(|| format!("writing `{}`", path.display()))?;
+            (manifest, out)
+        }
+    };
+    if !(args.checkpoint_every > 0.0 && args.checkpoint_every.is_finite()) {
+        bail!("--checkpoint-every must be a positive number of seconds");
+    }
+    let loaded = manifest.load_scene()?;
     let s = &loaded.scene;
     let Some(ship) = &s.ship else {
         bail!("{} has no [ship]: nothing to run", loaded.origin);
     };
-    let hull = hull::from_scene(&loaded)?.expect("a ship has a hull");
-    let speeds = args
-        .speeds
-        .clone()
-        .unwrap_or_else(|| ship.speeds_mps.iter().map(|v| v.get()).collect());
-    if let Some(v) = speeds.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
-        bail!("--speeds: {v} is not a positive speed");
-    }
-    if speeds.is_empty() {
-        bail!("--speeds: no speed given");
-    }
-    let duration = args.duration.or_else(|| s.time.duration_s.map(|d| d.get()));
-    if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
-        bail!("--duration must be a positive number of seconds");
-    }
+    let speeds = manifest.speeds.clone();
     let threads = match args.threads {
         Some(0) => bail!("--threads must be at least 1"),
         Some(t) => t,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("run-{}", s.name)));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating `{}`", out.display()))?;
-    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
-        .context("installing the Ctrl-C handler")?;
+    for sub in ["results", "checkpoints"] {
+        let dir = out.join(sub);
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
+    }
+    // The first Ctrl-C stops the speeds at their next coupling step, where they write their
+    // checkpoints and partial outputs; a second one ends the process at once.
+    ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("stopping: writing checkpoints (Ctrl-C again to quit at once)");
+    })
+    .context("installing the Ctrl-C handler")?;
 
+    let hull = hull::from_scene(&loaded)?.expect("a ship has a hull");
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
     let kg = ship
         .kg_m
@@ -133,11 +241,16 @@ pub fn run(args: Args) -> Result<()> {
     let h = open_water::design_hydrostatics(&hull, &s.water, kg);
     let open = open_water::resistance_curve(&hull, &h, &s.water, &speeds);
     println!(
-        "{}: {} floes, {} speed(s) on {} thread(s); writing {}",
+        "{}: {} floes, {} speed(s) on {} thread(s); {} {}",
         s.name,
         field.floes.len(),
         speeds.len(),
         threads,
+        if args.resume.is_some() {
+            "resuming"
+        } else {
+            "writing"
+        },
         out.display()
     );
     let prepared = Prepared::new(s, &hull, &field)?;
@@ -146,8 +259,9 @@ pub fn run(args: Args) -> Result<()> {
         hull: &hull,
         field: &field,
         prepared: &prepared,
-        duration,
+        duration: manifest.duration_s,
         out: &out,
+        checkpoint_every_s: args.checkpoint_every,
     };
 
     // Lanes: as many speeds at a time as threads, the rest of the threads shared among them.
@@ -167,22 +281,16 @@ pub fn run(args: Args) -> Result<()> {
     std::thread::scope(|scope| {
         for _ in 0..lanes {
             scope.spawn(|| {
-                let pool = match rayon::ThreadPoolBuilder::new()
+                let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(per_lane)
-                    .build()
-                {
-                    Ok(p) => p,
-                    Err(e) => {
-                        let k = order[next.fetch_add(1, Ordering::Relaxed).min(order.len() - 1)];
-                        results.lock().expect("no panics")[k] =
-                            Some(Err(anyhow::anyhow!("thread pool: {e}")));
-                        return;
-                    }
-                };
+                    .build();
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&k) = order.get(i) else { break };
-                    let r = pool.install(|| run_one(&shared, speeds[k], &bars));
+                    let r = match &pool {
+                        Ok(pool) => pool.install(|| run_one(&shared, speeds[k], &bars)),
+                        Err(e) => Err(anyhow::anyhow!("setting up the thread pool: {e}")),
+                    };
                     results.lock().expect("no panics")[k] = Some(r);
                 }
             });
@@ -232,18 +340,28 @@ pub fn run(args: Args) -> Result<()> {
     if !errors.is_empty() {
         bail!("{}", errors.join("\n"));
     }
-    if STOP.load(Ordering::Relaxed) {
+    if summary.speeds.iter().any(|r| !r.finished) {
         bail!(
-            "interrupted: the partial results are in `{}`",
+            "interrupted: the partial results are in `{}`; `packice run --resume {}` continues",
+            out.display(),
             out.display()
         );
     }
     Ok(())
 }
 
-/// Runs one speed with its outputs.
+/// Runs one speed with its outputs: from its saved result if it is done, from its checkpoint
+/// if it was interrupted, else from the start.
 fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRun> {
     let s = shared.scene;
+    let tag = format!("U{speed:.3}");
+    let result_path = shared.out.join("results").join(format!("{tag}.json"));
+    if result_path.is_file() {
+        let text = std::fs::read_to_string(&result_path)
+            .with_context(|| format!("reading `{}`", result_path.display()))?;
+        return serde_json::from_str(&text)
+            .with_context(|| format!("reading `{}`", result_path.display()));
+    }
     let mut runner = SpeedRunner::new(
         s,
         shared.hull,
@@ -252,7 +370,15 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
         speed,
         shared.duration,
     )?;
-    let tag = format!("U{speed:.3}");
+    let checkpoint_path = shared.out.join("checkpoints").join(format!("{tag}.ckpt"));
+    let mut frames = FrameLog::default();
+    if checkpoint_path.is_file() {
+        let checkpoint = SpeedCheckpoint::read(&checkpoint_path)?;
+        frames = checkpoint.frames.clone();
+        runner
+            .restore(checkpoint)
+            .with_context(|| format!("resuming from `{}`", checkpoint_path.display()))?;
+    }
     let frames_dir = shared.out.join("frames").join(&tag);
     let frame_every = s.output.frame_interval_s.get();
     let (write_vtk, write_png) = (s.output.vtk, s.output.png);
@@ -267,16 +393,21 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
             .progress_chars("=> "),
     );
     bar.set_prefix(format!("{speed:.3} m/s"));
-    let mut pvd = Vec::new();
-    let mut frame = 0usize;
-    let mut next_frame_s = 0.0;
+    bar.set_position(runner.progress.step as u64);
+    bar.reset_eta();
+    let save = |runner: &SpeedRunner, frames: &FrameLog| -> Result<()> {
+        let mut checkpoint = runner.checkpoint();
+        checkpoint.frames = frames.clone();
+        checkpoint.write(&checkpoint_path)?;
+        Ok(())
+    };
+    let mut next_checkpoint_s = runner.sim.time + shared.checkpoint_every_s;
     let status = loop {
-        if runner.sim.time + 0.5 * runner.sim.dt >= next_frame_s {
-            write_frame(shared, &runner, &frames_dir, &tag, frame, &mut pvd)?;
-            frame += 1;
-            next_frame_s += frame_every;
+        if runner.sim.time + 0.5 * runner.sim.dt >= frames.next_s {
+            write_frame(shared, &runner, &frames_dir, &tag, &mut frames)?;
+            frames.next_s += frame_every;
         }
-        let to_frame = ((next_frame_s - runner.sim.time) / runner.sim.dt)
+        let to_frame = ((frames.next_s - runner.sim.time) / runner.sim.dt)
             .ceil()
             .max(1.0) as usize;
         let status = runner.advance(to_frame.min(PROGRESS_EVERY), &STOP)?;
@@ -287,20 +418,31 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
             runner.end_time_s(),
             runner.sim.awake_count()
         ));
-        if status != Advance::Paused {
-            break status;
+        match status {
+            Advance::Paused => {
+                if runner.sim.time >= next_checkpoint_s {
+                    save(&runner, &frames)?;
+                    next_checkpoint_s = runner.sim.time + shared.checkpoint_every_s;
+                }
+            }
+            Advance::Stopped => {
+                save(&runner, &frames)?;
+                break status;
+            }
+            Advance::Finished => break status,
         }
     };
-    // The last state, then the collection.
-    write_frame(shared, &runner, &frames_dir, &tag, frame, &mut pvd)?;
-    if write_vtk {
-        vtk::write_pvd(&pvd, &shared.out.join(format!("frames_{tag}.pvd")))?;
-    }
     bar.finish_and_clear();
-    debug_assert_eq!(
-        status == Advance::Finished,
-        runner.progress.step >= runner.total_steps()
-    );
+    if status == Advance::Finished {
+        // The last state, then the collection.
+        write_frame(shared, &runner, &frames_dir, &tag, &mut frames)?;
+    }
+    if write_vtk {
+        vtk::write_pvd(
+            &frames.entries,
+            &shared.out.join(format!("frames_{tag}.pvd")),
+        )?;
+    }
     let r = runner.finish();
     write_timeseries(&shared.out.join(format!("timeseries_{tag}.csv")), &r)?;
     if write_png {
@@ -312,19 +454,28 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
             &shared.out.join(format!("force_{tag}.svg")),
         )?;
     }
+    if r.finished {
+        std::fs::write(&result_path, serde_json::to_string(&r)? + "\n")
+            .with_context(|| format!("writing `{}`", result_path.display()))?;
+        if checkpoint_path.is_file() {
+            std::fs::remove_file(&checkpoint_path)
+                .with_context(|| format!("removing `{}`", checkpoint_path.display()))?;
+        }
+    }
     Ok(r)
 }
 
-/// Writes frame `k` of a speed: floes and hull as VTK, the top view as PNG.
+/// Writes the next frame of a speed: floes and hull as VTK, the top view as PNG.
 fn write_frame(
     shared: &Shared,
     runner: &SpeedRunner,
     dir: &Path,
     tag: &str,
-    k: usize,
-    pvd: &mut Vec<PvdEntry>,
+    frames: &mut FrameLog,
 ) -> Result<()> {
     let s = shared.scene;
+    let k = frames.written;
+    frames.written += 1;
     let t = runner.sim.time;
     let pose = runner.hull_pose();
     if s.output.vtk {
@@ -343,7 +494,7 @@ fn write_frame(
         vtk::write_boxes(&boxes, &dir.join(&floes))?;
         vtk::write_mesh(&shared.hull.mesh, &pose, &dir.join(&hull))?;
         for (part, file) in [(0, floes), (1, hull)] {
-            pvd.push(PvdEntry {
+            frames.entries.push(PvdEntry {
                 time_s: t,
                 part,
                 file: format!("frames/{tag}/{file}"),

@@ -20,7 +20,7 @@ pub enum Stage {
 }
 
 /// Accumulated seconds per stage.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, serde::Deserialize)]
 pub struct StageSeconds {
     /// Broad phase, s.
     pub broad_phase: f64,

@@ -186,6 +186,44 @@ pub struct FloeSim {
     contact_scales: (Real, Real),
 }
 
+/// Everything of a [`FloeSim`] that changes as it steps (what its construction from the
+/// scene does not give back): enough to continue bit for bit after a restart.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct FloeSimState {
+    x: Vec<Vector3>,
+    q: Vec<Rotation>,
+    v: Vec<Vector3>,
+    l: Vec<Vector3>,
+    w: Vec<Vector3>,
+    f: Vec<Vector3>,
+    t: Vec<Vector3>,
+    sphere_x: Vec<Vector3>,
+    sphere_v: Vec<Vector3>,
+    sphere_w: Vec<Vector3>,
+    sphere_f: Vec<Vector3>,
+    sphere_t: Vec<Vector3>,
+    sphere_mass: Vec<Real>,
+    list: NeighbourList,
+    wall_history: Vec<[Vector3; MAX_WALLS]>,
+    near_walls: Vec<u8>,
+    hull_history: Vec<Vector3>,
+    plate_list: Option<NeighbourList<PlateHistory>>,
+    plate_wall_history: Vec<[[Vector3; 4]; MAX_WALLS]>,
+    plate_near_walls: Vec<u8>,
+    dt: Real,
+    time: Real,
+    steps: usize,
+    seconds: StageSeconds,
+    awake: Vec<bool>,
+    calm_time: Vec<Real>,
+    awake_body_steps: u64,
+    external_every: usize,
+    held: Vec<(Vector3, Vector3)>,
+    held_stale: Vec<bool>,
+    hull_touched: Vec<u32>,
+    hull_near: Vec<u32>,
+}
+
 /// A checked state of the floes, taken every [`SNAPSHOT_EVERY`] steps: what is left to write
 /// out when a later step blows up.
 #[derive(Clone, Debug)]
@@ -1100,6 +1138,106 @@ impl FloeSim {
             contact = contact.min(duration(&hull.pair, lightest, r_min));
         }
         StepLimits::new(rayleigh, contact)
+    }
+
+    /// The state to save for a restart (see [`FloeSimState`]).
+    pub fn save_state(&self) -> FloeSimState {
+        let (b, s) = (&self.bodies, &self.spheres);
+        FloeSimState {
+            x: b.x.clone(),
+            q: b.q.clone(),
+            v: b.v.clone(),
+            l: b.l.clone(),
+            w: b.w.clone(),
+            f: b.f.clone(),
+            t: b.t.clone(),
+            sphere_x: s.x.clone(),
+            sphere_v: s.v.clone(),
+            sphere_w: s.w.clone(),
+            sphere_f: s.f.clone(),
+            sphere_t: s.t.clone(),
+            sphere_mass: s.mass.clone(),
+            list: self.list.clone(),
+            wall_history: self.wall_history.clone(),
+            near_walls: self.near_walls.clone(),
+            hull_history: self.hull_history.clone(),
+            plate_list: self.plates.as_ref().map(|p| p.list.clone()),
+            plate_wall_history: self
+                .plates
+                .as_ref()
+                .map_or(Vec::new(), |p| p.wall_history.clone()),
+            plate_near_walls: self
+                .plates
+                .as_ref()
+                .map_or(Vec::new(), |p| p.near_walls.clone()),
+            dt: self.dt,
+            time: self.time,
+            steps: self.steps,
+            seconds: self.seconds,
+            awake: self.awake.clone(),
+            calm_time: self.calm_time.clone(),
+            awake_body_steps: self.awake_body_steps,
+            external_every: self.external_every,
+            held: self.held.clone(),
+            held_stale: self.held_stale.clone(),
+            hull_touched: self.hull_touched.clone(),
+            hull_near: self.hull_near.clone(),
+        }
+    }
+
+    /// Continues from `state`, saved from a simulation built the same way (same floes, same
+    /// model); refused when the counts do not match.
+    pub fn restore_state(&mut self, state: FloeSimState) -> Result<(), String> {
+        let (nb, ns) = (self.bodies.len(), self.spheres.len());
+        if state.x.len() != nb || state.sphere_x.len() != ns {
+            return Err(format!(
+                "the saved state has {} floes and {} spheres, this field {nb} and {ns}",
+                state.x.len(),
+                state.sphere_x.len()
+            ));
+        }
+        if state.plate_list.is_some() != self.plates.is_some() {
+            return Err("the saved state is of the other floe model".into());
+        }
+        let b = &mut self.bodies;
+        (b.x, b.q, b.v, b.l, b.w, b.f, b.t) = (
+            state.x, state.q, state.v, state.l, state.w, state.f, state.t,
+        );
+        let s = &mut self.spheres;
+        (s.x, s.v, s.w, s.f, s.t, s.mass) = (
+            state.sphere_x,
+            state.sphere_v,
+            state.sphere_w,
+            state.sphere_f,
+            state.sphere_t,
+            state.sphere_mass,
+        );
+        self.list = state.list;
+        self.wall_history = state.wall_history;
+        self.near_walls = state.near_walls;
+        self.hull_history = state.hull_history;
+        if let (Some(p), Some(list)) = (self.plates.as_mut(), state.plate_list) {
+            p.list = list;
+            p.wall_history = state.plate_wall_history;
+            p.near_walls = state.plate_near_walls;
+            // Recomputed from the poses at the next step, as they were made.
+            p.shapes = Vec::new();
+        }
+        self.dt = state.dt;
+        self.time = state.time;
+        self.steps = state.steps;
+        self.seconds = state.seconds;
+        self.awake = state.awake;
+        self.calm_time = state.calm_time;
+        self.awake_body_steps = state.awake_body_steps;
+        self.external_every = state.external_every;
+        self.held = state.held;
+        self.held_stale = state.held_stale;
+        self.hull_touched = state.hull_touched;
+        self.hull_near = state.hull_near;
+        self.last_good = None;
+        self.refresh_mask();
+        Ok(())
     }
 
     /// Total kinetic energy of the floes, J.

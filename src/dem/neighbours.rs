@@ -11,7 +11,7 @@ use crate::math::{Real, Vector3};
 /// Full neighbour list in compressed rows: the neighbours of sphere `i` are
 /// `index[offsets[i]..offsets[i + 1]]`, each slot with a contact history of type `H`
 /// (a tangential spring for spheres; several for plates).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct NeighbourList<H = Vector3> {
     /// Row starts, one more than the sphere count.
     pub offsets: Vec<usize>,

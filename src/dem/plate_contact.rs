@@ -218,7 +218,7 @@ pub fn plate_plate(a: &Plate, b: &Plate, r: Real) -> ([PlateContact; MAX_PLATE_C
 }
 
 /// Tangential histories of the contacts of one plate pair, by candidate index.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlateHistory {
     ids: [u8; MAX_PLATE_CONTACTS],
     springs: [Vector3; MAX_PLATE_CONTACTS],

@@ -163,7 +163,7 @@ pub fn write_mesh(mesh: &HullMesh, pose: &Pose, path: &Path) -> Result<()> {
 
 /// One dataset of a `.pvd` collection: its time, its part number and its file (relative to
 /// the collection).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PvdEntry {
     /// Simulated time, s.
     pub time_s: Real,

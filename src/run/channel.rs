@@ -2,7 +2,7 @@
 //! ship's track behind the stern against the concentration beside it, measured on the floes'
 //! top views (each floe's a x b rectangle at its centre and yaw) sampled on a lattice.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::math::{Real, Vector3};
 
@@ -10,7 +10,7 @@ use crate::math::{Real, Vector3};
 pub const SAMPLE_SPACING_M: Real = 0.005;
 
 /// A horizontal rectangle of the tank, m.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Band {
     /// x range.
     pub x_m: (Real, Real),
@@ -19,7 +19,7 @@ pub struct Band {
 }
 
 /// Concentrations in the track and beside it.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ChannelReport {
     /// The track: behind the stern, within half a beam of the ship's centreline.
     pub track: Band,

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use super::channel::{ChannelReport, FloeTop, channel_report};
 use super::world;
 use crate::dem::counters::StageSeconds;
-use crate::dem::floes::FloeSim;
+use crate::dem::floes::{FloeSim, FloeSimState};
 use crate::dem::walls::Wall;
 use crate::fluid::floe_forces::{FloeFluidForces, HydroCoefficients};
 use crate::fluid::hull_flow::{HullFlow, UnitFlowTable};
@@ -27,6 +27,7 @@ use crate::hull::ShipHull;
 use crate::hydrostatics::Particulars;
 use crate::ice_field::IceField;
 use crate::math::{Pose, Real, Vector3};
+use crate::output::vtk::PvdEntry;
 use crate::scene::{DEFAULT_KG_FRACTION_OF_DEPTH, Flow, Scene};
 use crate::ship::{ShipBody, ShipState};
 use crate::stats::{MeanWithInterval, block_average};
@@ -56,7 +57,7 @@ pub struct Sample {
 }
 
 /// The outcome of one speed.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SpeedRun {
     /// Ship speed, m/s.
     pub speed_mps: Real,
@@ -129,6 +130,57 @@ pub struct Progress {
     pub wall_before_s: Real,
     /// The ship.
     pub ship: ShipState,
+}
+
+/// A speed's state at a coupling boundary, for a restart.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SpeedCheckpoint {
+    /// The packice that wrote it (a restart needs the same).
+    pub packice_version: String,
+    /// Ship speed, m/s.
+    pub speed_mps: Real,
+    /// DEM steps of the whole speed.
+    pub total_steps: usize,
+    /// The floes.
+    pub sim: FloeSimState,
+    /// The loop and the ship.
+    pub progress: Progress,
+    /// The frames written so far (kept for the caller that writes them).
+    pub frames: FrameLog,
+}
+
+/// The frames a run has written: how many, when the next is due, and the `.pvd` entries.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct FrameLog {
+    /// Frames written.
+    pub written: usize,
+    /// Simulated time of the next frame, s.
+    pub next_s: Real,
+    /// The collection so far.
+    pub entries: Vec<PvdEntry>,
+}
+
+impl SpeedCheckpoint {
+    /// Writes the checkpoint to `path` (through a temporary file, so that an interrupted
+    /// write never replaces a good checkpoint).
+    pub fn write(&self, path: &std::path::Path) -> Result<()> {
+        let bytes = postcard::to_stdvec(self)
+            .map_err(|e| Error::Setup(format!("encoding the checkpoint: {e}")))?;
+        let tmp = path.with_extension("tmp");
+        std::fs::write(&tmp, bytes).map_err(|e| Error::io("writing", &tmp, e))?;
+        std::fs::rename(&tmp, path).map_err(|e| Error::io("writing", path, e))
+    }
+
+    /// Reads a checkpoint written by [`Self::write`].
+    pub fn read(path: &std::path::Path) -> Result<Self> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+        postcard::from_bytes(&bytes).map_err(|e| {
+            Error::Setup(format!(
+                "`{}` is not a packice checkpoint: {e}",
+                path.display()
+            ))
+        })
+    }
 }
 
 /// How an [`SpeedRunner::advance`] call ended.
@@ -284,6 +336,44 @@ impl SpeedRunner {
             field_x_m: (ice_start, ice_end),
             field_half_width_m: 0.5 * (field.spec.area.max.y - field.spec.area.min.y),
         })
+    }
+
+    /// What a restart needs to continue this speed bit for bit (the wall time so far
+    /// included).
+    pub fn checkpoint(&self) -> SpeedCheckpoint {
+        let mut progress = self.progress.clone();
+        progress.wall_before_s = self.wall_s();
+        SpeedCheckpoint {
+            packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+            speed_mps: self.speed_mps,
+            total_steps: self.steps,
+            sim: self.sim.save_state(),
+            progress,
+            frames: FrameLog::default(),
+        }
+    }
+
+    /// Continues from `checkpoint`, which must be of this speed and set-up.
+    pub fn restore(&mut self, checkpoint: SpeedCheckpoint) -> Result<()> {
+        if checkpoint.packice_version != env!("CARGO_PKG_VERSION") {
+            return Err(Error::Setup(format!(
+                "the checkpoint was written by packice {}, this is {}",
+                checkpoint.packice_version,
+                env!("CARGO_PKG_VERSION")
+            )));
+        }
+        if checkpoint.speed_mps != self.speed_mps || checkpoint.total_steps != self.steps {
+            return Err(Error::Setup(format!(
+                "the checkpoint is of {} m/s over {} steps, not {} m/s over {}",
+                checkpoint.speed_mps, checkpoint.total_steps, self.speed_mps, self.steps
+            )));
+        }
+        self.sim
+            .restore_state(checkpoint.sim)
+            .map_err(|e| Error::Setup(format!("checkpoint: {e}")))?;
+        self.progress = checkpoint.progress;
+        self.started = Instant::now();
+        Ok(())
     }
 
     /// DEM steps of the whole speed.
