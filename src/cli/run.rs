@@ -109,6 +109,8 @@ struct SpeedSummary {
     floes: usize,
     ice_mass_kg: (f64, f64),
     channel: Option<ChannelReport>,
+    floe_steps: (u64, u64),
+    coast_violations: usize,
     stage_seconds: StageSeconds,
 }
 
@@ -326,6 +328,8 @@ pub fn run(args: Args) -> Result<()> {
                     floes: r.floes,
                     ice_mass_kg: r.ice_mass_kg,
                     channel: r.channel,
+                    floe_steps: r.floe_steps,
+                    coast_violations: r.coast_violations,
                     stage_seconds: r.stage_seconds,
                 });
             }
@@ -413,10 +417,11 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
         let status = runner.advance(to_frame.min(PROGRESS_EVERY), &STOP)?;
         bar.set_position(runner.progress.step as u64);
         bar.set_message(format!(
-            "t {:.2}/{:.2} s, {} awake",
+            "t {:.2}/{:.2} s, {} awake ({} coasting)",
             runner.sim.time,
             runner.end_time_s(),
-            runner.sim.awake_count()
+            runner.sim.awake_count(),
+            runner.sim.coasting_count()
         ));
         match status {
             Advance::Paused => {

@@ -15,7 +15,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use super::bodies::{BodySet, box_inertia, drift, kick};
+use super::bodies::{BodySet, box_inertia, drift, free_rotation, kick};
+use super::coasting::{CoastFloe, choose_coasting};
 use super::contact_law::{ContactGeometry, MaterialPair, StiffnessModel, contact_force};
 use super::counters::{Stage, StageSeconds};
 use super::hull_contact::{MeshCollider, MeshForces, add_mesh_forces};
@@ -184,6 +185,21 @@ pub struct FloeSim {
     hull_near: Vec<u32>,
     /// The lightest contact mass (kg) and the smallest sphere radius (m) of the field.
     contact_scales: (Real, Real),
+    /// Coasting, if enabled: the margin, m (see [`super::coasting`]).
+    pub coast_margin_m: Option<Real>,
+    /// Per floe: coasting through the current coupling interval.
+    coasting: Vec<bool>,
+    /// Per floe: awake and not coasting (what the DEM steps work on).
+    active: Vec<bool>,
+    /// Per floe: in any contact in the last step.
+    in_contact: Vec<bool>,
+    /// Steps since the coasting set was chosen.
+    coast_steps: usize,
+    /// Coasting floes touched before their interval ended (the choice's bound failed); they
+    /// are brought to the current time and stepped on.
+    pub coast_violations: usize,
+    /// Sum over steps of the coasting floes.
+    pub coasting_body_steps: u64,
 }
 
 /// Everything of a [`FloeSim`] that changes as it steps (what its construction from the
@@ -222,6 +238,37 @@ pub struct FloeSimState {
     held_stale: Vec<bool>,
     hull_touched: Vec<u32>,
     hull_near: Vec<u32>,
+    coasting: Vec<bool>,
+    in_contact: Vec<bool>,
+    coast_steps: usize,
+    coast_violations: usize,
+    coasting_body_steps: u64,
+}
+
+/// Floe `k`'s core plate and the bounding box of its rounded plate.
+fn plate_shape(b: &BodySet, size: &[Vector3], k: usize) -> (Plate, Vector3, Vector3) {
+    let q = b.q[k];
+    let p = Plate::new(
+        b.x[k],
+        [q * Vector3::x(), q * Vector3::y(), q * Vector3::z()],
+        size[k],
+    );
+    let r = Vector3::repeat(0.5 * size[k].z);
+    let (mut lo, mut hi) = (p.c, p.c);
+    for c in p.corners() {
+        lo = lo.inf(&c);
+        hi = hi.sup(&c);
+    }
+    (p, lo - r, hi + r)
+}
+
+/// The active mask from the fields it is made of (so that it can be borrowed beside others).
+fn active_of<'a>(
+    sleep: &Option<SleepRule>,
+    coast: &Option<Real>,
+    active: &'a [bool],
+) -> Option<&'a [bool]> {
+    (sleep.is_some() || coast.is_some()).then_some(active)
 }
 
 /// A checked state of the floes, taken every [`SNAPSHOT_EVERY`] steps: what is left to write
@@ -366,6 +413,13 @@ impl FloeSimBuilder {
             hull_touched: Vec::new(),
             hull_near: Vec::new(),
             contact_scales: (Real::INFINITY, Real::INFINITY),
+            coast_margin_m: None,
+            coasting: Vec::new(),
+            active: Vec::new(),
+            in_contact: Vec::new(),
+            coast_steps: 0,
+            coast_violations: 0,
+            coasting_body_steps: 0,
         };
         if sim.model == FloeModel::RoundedPlate {
             let nb = sim.bodies.len();
@@ -390,6 +444,9 @@ impl FloeSimBuilder {
             sim.contact_scales.1 = sim.contact_scales.1.min(0.5 * s.z);
         }
         sim.awake = vec![true; nb];
+        sim.active = vec![true; nb];
+        sim.coasting = vec![false; nb];
+        sim.in_contact = vec![false; nb];
         sim.calm_time = vec![0.0; nb];
         sim.held = vec![(Vector3::zeros(), Vector3::zeros()); nb];
         sim.held_stale = vec![true; nb];
@@ -447,12 +504,21 @@ impl FloeSim {
         self.awake.iter().filter(|&&a| a).count()
     }
 
-    fn awake_mask(&self) -> Option<&[bool]> {
-        self.sleep.map(|_| self.awake.as_slice())
+    /// The floes the DEM steps work on (awake and not coasting), if any are left out.
+    fn active_mask(&self) -> Option<&[bool]> {
+        active_of(&self.sleep, &self.coast_margin_m, &self.active)
+    }
+
+    /// Number of floes coasting.
+    pub fn coasting_count(&self) -> usize {
+        self.coasting.iter().filter(|&&c| c).count()
     }
 
     fn refresh_mask(&mut self) {
-        if self.sleep.is_none() || self.plates.is_some() {
+        for k in 0..self.active.len() {
+            self.active[k] = self.awake[k] && !self.coasting[k];
+        }
+        if self.active_mask().is_none() || self.plates.is_some() {
             // Rounded plates wake each other through their own flags.
             self.mask = None;
             return;
@@ -464,7 +530,7 @@ impl FloeSim {
                 .collect(),
         });
         for (active, &b) in mask.active.iter_mut().zip(&self.sphere_body) {
-            *active = self.awake[b as usize];
+            *active = self.active[b as usize];
         }
     }
 
@@ -476,7 +542,7 @@ impl FloeSim {
         }
         let b = &self.bodies;
         let (sphere_body, sphere_offset) = (&self.sphere_body, &self.sphere_offset);
-        let awake = self.sleep.map(|_| &self.awake);
+        let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
         let s = &mut self.spheres;
         s.x.par_iter_mut()
             .zip(s.v.par_iter_mut())
@@ -533,7 +599,8 @@ impl FloeSim {
             self.stats = stats;
             Some(forces)
         } else {
-            let shares = self.contact_shares();
+            let (shares, touching) = self.contact_shares();
+            self.in_contact = touching;
             self.stats = compute_forces(
                 &mut self.spheres,
                 &mut self.list,
@@ -584,17 +651,24 @@ impl FloeSim {
         let s = &self.spheres;
         let (body_spheres, gravity, time) = (&self.body_spheres, self.gravity, self.time);
         let bodies = &self.bodies;
-        let awake = self.awake_mask();
+        let awake = self.active_mask();
         // The external forces are evaluated every `external_every` steps (and for floes just
         // woken), and held in between.
         let evaluate = self.steps.is_multiple_of(self.external_every.max(1));
         let held = &self.held;
         let stale = &self.held_stale;
+        let coasting = &self.coasting;
         // Per awake floe: total force and torque, and the external part if evaluated afresh.
         type Sum = (Vector3, Vector3, Option<(Vector3, Vector3)>);
         let sums: Vec<Option<Sum>> = (0..bodies.len())
             .into_par_iter()
             .map(|k| {
+                if coasting[k] && (evaluate || stale[k]) {
+                    // Its force over the interval: gravity and the fluid, no contact.
+                    let (mut f, mut t) = (Vector3::zeros(), Vector3::zeros());
+                    external.add(bodies, k, time, &mut f, &mut t);
+                    return Some((f + gravity * bodies.mass[k], t, Some((f, t))));
+                }
                 if awake.is_some_and(|a| !a[k]) {
                     return None;
                 }
@@ -645,6 +719,113 @@ impl FloeSim {
         }
     }
 
+    /// Brings coasting floe `k` to the current time, moving it by the steps of its interval so
+    /// far in one kick-drift-kick with its constant force, and makes it active.
+    fn catch_up(&mut self, k: usize) {
+        let dt = self.coast_steps as Real * self.dt;
+        let b = &mut self.bodies;
+        if dt > 0.0 {
+            let a = b.f[k] / b.mass[k];
+            b.v[k] += a * (0.5 * dt);
+            b.l[k] += b.t[k] * (0.5 * dt);
+            b.x[k] += b.v[k] * dt;
+            let (q, w) = free_rotation(b.q[k], b.l[k], b.inertia[k], dt);
+            b.q[k] = q;
+            b.w[k] = w;
+            b.v[k] += a * (0.5 * dt);
+            b.l[k] += b.t[k] * (0.5 * dt);
+        }
+        self.coasting[k] = false;
+        self.active[k] = self.awake[k];
+        // Its spheres and plate where it now is.
+        let spheres: Vec<u32> =
+            (self.body_spheres[k] as u32..self.body_spheres[k + 1] as u32).collect();
+        self.pose_spheres(&spheres);
+        if let Some(p) = &mut self.plates
+            && p.shapes.len() == self.bodies.len()
+        {
+            p.shapes[k] = plate_shape(&self.bodies, &self.size, k);
+        }
+    }
+
+    /// At the end of a coupling interval: brings the coasting floes to the current time (a
+    /// calm one may fall asleep), then chooses the floes that coast through the next interval
+    /// (see [`super::coasting`]).
+    fn choose_coasting(&mut self) {
+        let Some(margin) = self.coast_margin_m else {
+            return;
+        };
+        let interval_s = self.coast_steps as Real * self.dt;
+        for k in 0..self.bodies.len() {
+            if self.coasting[k] {
+                self.catch_up(k);
+                if let Some(rule) = self.sleep {
+                    let b = &self.bodies;
+                    let reach = 0.5 * self.size[k].xy().norm();
+                    let calm =
+                        b.v[k].norm() < rule.speed_mps && b.w[k].norm() * reach < rule.speed_mps;
+                    self.calm_time[k] = if calm {
+                        self.calm_time[k] + interval_s
+                    } else {
+                        0.0
+                    };
+                    if self.calm_time[k] >= rule.duration_s {
+                        self.calm_time[k] = 0.0;
+                        self.awake[k] = false;
+                        self.bodies.v[k] = Vector3::zeros();
+                        self.bodies.l[k] = Vector3::zeros();
+                        self.bodies.w[k] = Vector3::zeros();
+                        for i in self.body_spheres[k]..self.body_spheres[k + 1] {
+                            self.spheres.v[i] = Vector3::zeros();
+                            self.spheres.w[i] = Vector3::zeros();
+                        }
+                    }
+                }
+            }
+        }
+        self.coast_steps = 0;
+        let tau = self.external_every.max(1) as Real * self.dt;
+        let b = &self.bodies;
+        let hull = self.hull.as_ref();
+        let hull_speed = hull.map_or(0.0, |h| h.max_point_speed());
+        let spin = |k: usize| b.w[k].norm() * 0.5 * self.size[k].norm();
+        let fastest = (0..b.len())
+            .filter(|&k| self.awake[k])
+            .map(|k| b.v[k].norm() + spin(k))
+            .fold(0.0, Real::max);
+        let v_cap = 2.0 * (hull_speed + fastest);
+        let mut on_hull: Vec<u32> = self
+            .hull_touched
+            .iter()
+            .map(|&i| self.sphere_body[i as usize])
+            .collect();
+        on_hull.dedup();
+        let walls = &self.interactions.walls;
+        let floes: Vec<CoastFloe> = (0..b.len())
+            .map(|k| {
+                let reach = 0.5 * self.size[k].norm();
+                let speed = b.v[k].norm() + spin(k) + (b.f[k] / b.mass[k]).norm() * tau;
+                let closing = (speed + v_cap) * tau + margin;
+                let near_hull = on_hull.binary_search(&(k as u32)).is_ok()
+                    || hull.is_some_and(|h| h.within(&b.x[k], reach + closing));
+                let eligible = self.awake[k]
+                    && !self.in_contact[k]
+                    && !near_hull
+                    && walls.iter().all(|w| w.distance(&b.x[k]) > reach + closing);
+                CoastFloe {
+                    x: b.x[k],
+                    q: b.q[k],
+                    speed_mps: speed,
+                    near_hull,
+                    size: self.size[k],
+                    eligible,
+                }
+            })
+            .collect();
+        self.coasting = choose_coasting(&floes, tau, v_cap, margin);
+        self.refresh_mask();
+    }
+
     /// The spheres that may touch the hull in this step, ascending: those of the awake floes
     /// near it, and those that touched it in the last step (so that a floe pushed deep in is
     /// still seen). The floes near the hull are found when the external forces are evaluated:
@@ -657,7 +838,7 @@ impl FloeSim {
         let every = self.external_every.max(1);
         if self.steps.is_multiple_of(every) || self.hull_near.is_empty() {
             let fastest = (0..b.len())
-                .filter(|&k| self.awake[k])
+                .filter(|&k| self.active[k])
                 .map(|k| b.v[k].norm() + b.w[k].norm() * 0.5 * self.size[k].norm())
                 .fold(0.0, Real::max);
             let slack = 2.0 * (hull.max_point_speed() + fastest) * every as Real * self.dt;
@@ -677,7 +858,7 @@ impl FloeSim {
             .hull_near
             .iter()
             .map(|&k| k as usize)
-            .filter(|&k| k < b.len() && self.awake[k])
+            .filter(|&k| k < b.len() && self.active[k])
             .flat_map(|k| (self.body_spheres[k]..self.body_spheres[k + 1]).map(|i| i as u32))
             .collect();
         if !self.hull_touched.is_empty() {
@@ -689,9 +870,9 @@ impl FloeSim {
     }
 
     /// How many sphere contacts each pair of floes shares, and how many spheres of each floe
-    /// touch each wall (see [`ContactShares`]). Both counts are the same seen from either
+    /// touch each wall (see [`ContactShares`]), and which floes touch anything. Both counts are the same seen from either
     /// body, so the pair forces stay exactly opposite.
-    fn contact_shares(&self) -> ContactShares {
+    fn contact_shares(&self) -> (ContactShares, Vec<bool>) {
         let s = &self.spheres;
         let (offsets, index) = (&self.list.offsets, &self.list.index);
         let (sphere_body, body_spheres) = (&self.sphere_body, &self.body_spheres);
@@ -702,7 +883,7 @@ impl FloeSim {
             (s.x[i] - s.x[j]).norm_squared() < reach * reach
         };
         type Counts = (Vec<(u32, u16)>, [u16; MAX_WALLS]);
-        let awake = self.awake_mask();
+        let awake = self.active_mask();
         let per_body: Vec<Counts> = (0..self.bodies.len())
             .into_par_iter()
             .map(|a| {
@@ -753,7 +934,11 @@ impl FloeSim {
             .par_iter()
             .map(|&a| per_body[a as usize].1.map(|n| n.max(1)))
             .collect();
-        ContactShares { slot, wall }
+        let touching = per_body
+            .iter()
+            .map(|(pairs, on_walls)| !pairs.is_empty() || on_walls.iter().any(|&n| n > 0))
+            .collect();
+        (ContactShares { slot, wall }, touching)
     }
 
     /// Contact forces and torques (about the centre) of the rounded plates on each floe: plate
@@ -764,23 +949,9 @@ impl FloeSim {
         let b = &self.bodies;
         let size = &self.size;
         let inter = &self.interactions;
-        let awake = self.sleep.map(|_| self.awake.as_slice());
+        let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
         // Each moving floe's core and the bounding box of its rounded plate, once per step.
-        let shape = |k: usize| {
-            let q = b.q[k];
-            let p = Plate::new(
-                b.x[k],
-                [q * Vector3::x(), q * Vector3::y(), q * Vector3::z()],
-                size[k],
-            );
-            let r = Vector3::repeat(0.5 * size[k].z);
-            let (mut lo, mut hi) = (p.c, p.c);
-            for c in p.corners() {
-                lo = lo.inf(&c);
-                hi = hi.sup(&c);
-            }
-            (p, lo - r, hi + r)
-        };
+        let shape = |k: usize| plate_shape(b, size, k);
         if p.shapes.len() != b.len() {
             p.shapes = (0..b.len()).into_par_iter().map(shape).collect();
         } else {
@@ -807,15 +978,16 @@ impl FloeSim {
             rows.push(row);
             rest = tail;
         }
-        let per_floe: Vec<((Vector3, Vector3), ForceStats)> = rows
+        let per_floe: Vec<((Vector3, Vector3), ForceStats, bool)> = rows
             .into_par_iter()
             .zip(p.wall_history.par_iter_mut())
             .enumerate()
             .map(|(i, (row, wall_hist))| {
                 let mut stats = ForceStats::default();
                 if awake.is_some_and(|a| !a[i]) {
-                    return ((Vector3::zeros(), Vector3::zeros()), stats);
+                    return ((Vector3::zeros(), Vector3::zeros()), stats, false);
                 }
+                let mut touching = false;
                 let pi = plate(i);
                 let r = 0.5 * size[i].z;
                 let (xi, vi, wi, mi) = (b.x[i], b.v[i], b.w[i], b.mass[i]);
@@ -833,6 +1005,7 @@ impl FloeSim {
                         }
                         continue;
                     }
+                    touching = true;
                     if awake.is_some_and(|a| !a[j]) {
                         woken[j].store(true, Ordering::Relaxed);
                     }
@@ -893,13 +1066,17 @@ impl FloeSim {
                         stats.wall_contacts += 1;
                     }
                 }
-                ((force, torque), stats)
+                touching |= stats.wall_contacts > 0;
+                ((force, torque), stats, touching)
             })
             .collect();
         let mut stats = ForceStats::default();
+        let in_contact = &mut self.in_contact;
         let forces = per_floe
             .into_iter()
-            .map(|(f, s)| {
+            .enumerate()
+            .map(|(k, (f, s, touching))| {
+                in_contact[k] = touching;
                 stats.sphere_contacts += s.sphere_contacts;
                 stats.wall_contacts += s.wall_contacts;
                 stats.max_overlap_m = stats.max_overlap_m.max(s.max_overlap_m);
@@ -914,7 +1091,7 @@ impl FloeSim {
         let dt = self.dt;
         let mut seconds = self.seconds;
         seconds.time(Stage::Integrate, || {
-            let awake = self.sleep.map(|_| self.awake.as_slice());
+            let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
             kick(&mut self.bodies, 0.5 * dt, awake);
             drift(&mut self.bodies, dt, awake);
             self.update_spheres();
@@ -931,14 +1108,21 @@ impl FloeSim {
         self.time += dt;
         seconds.time(Stage::Forces, || self.forces(external, dt));
         seconds.time(Stage::Integrate, || {
-            let awake = self.sleep.map(|_| self.awake.as_slice());
+            let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
             kick(&mut self.bodies, 0.5 * dt, awake);
         });
         self.steps += 1;
+        self.coast_steps += 1;
         self.awake_body_steps += self.awake_count() as u64;
         let result = seconds.time(Stage::Checks, || self.check());
         if self.sleep.is_some() {
             seconds.time(Stage::Sleep, || self.update_sleep(external));
+        }
+        if self.coast_margin_m.is_some() {
+            self.coasting_body_steps += self.coasting_count() as u64;
+            if self.steps.is_multiple_of(self.external_every.max(1)) {
+                seconds.time(Stage::Sleep, || self.choose_coasting());
+            }
         }
         self.seconds = seconds;
         result
@@ -966,7 +1150,14 @@ impl FloeSim {
             }
         }
         for k in woken {
-            changed |= self.wake(k);
+            if self.coasting[k] {
+                // Touched while coasting: the choice's bound failed. Bring it to now.
+                self.catch_up(k);
+                self.coast_violations += 1;
+                changed = true;
+            } else {
+                changed |= self.wake(k);
+            }
         }
         // The flow and the hull's approach wake floes; both change slowly, so they are looked
         // at when the external forces are evaluated.
@@ -996,7 +1187,8 @@ impl FloeSim {
         let touching_hull = |k: usize| on_hull.binary_search(&(k as u32)).is_ok();
         let mut falling_asleep = Vec::new();
         for k in 0..b.len() {
-            if !self.awake[k] {
+            if !self.awake[k] || self.coasting[k] {
+                // Coasting floes are looked at when their interval ends.
                 continue;
             }
             let reach = 0.5 * self.size[k].xy().norm();
@@ -1182,6 +1374,11 @@ impl FloeSim {
             held_stale: self.held_stale.clone(),
             hull_touched: self.hull_touched.clone(),
             hull_near: self.hull_near.clone(),
+            coasting: self.coasting.clone(),
+            in_contact: self.in_contact.clone(),
+            coast_steps: self.coast_steps,
+            coast_violations: self.coast_violations,
+            coasting_body_steps: self.coasting_body_steps,
         }
     }
 
@@ -1235,6 +1432,11 @@ impl FloeSim {
         self.held_stale = state.held_stale;
         self.hull_touched = state.hull_touched;
         self.hull_near = state.hull_near;
+        self.coasting = state.coasting;
+        self.in_contact = state.in_contact;
+        self.coast_steps = state.coast_steps;
+        self.coast_violations = state.coast_violations;
+        self.coasting_body_steps = state.coasting_body_steps;
         self.last_good = None;
         self.refresh_mask();
         Ok(())

@@ -3,6 +3,7 @@
 //! phase) -> contact forces (narrow phase and contact law, one pass) -> integration.
 
 pub mod bodies;
+pub mod coasting;
 pub mod contact_law;
 pub mod counters;
 pub mod floes;

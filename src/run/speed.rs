@@ -33,6 +33,9 @@ use crate::ship::{ShipBody, ShipState};
 use crate::stats::{MeanWithInterval, block_average};
 use crate::{Error, Result};
 
+/// The coasting margin (see [`crate::dem::coasting`]) as a fraction of the ice thickness.
+pub const COAST_MARGIN_FRACTION_OF_H: Real = 0.05;
+
 /// One recorded coupling interval: the means over its DEM steps.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Sample {
@@ -81,6 +84,10 @@ pub struct SpeedRun {
     pub ice_mass_kg: (Real, Real),
     /// Wall time per stage of the DEM steps, s.
     pub stage_seconds: StageSeconds,
+    /// Floe-steps done (awake floes), and of those the ones coasting.
+    pub floe_steps: (u64, u64),
+    /// Coasting floes touched before their interval ended (should be 0).
+    pub coast_violations: usize,
     /// The channel behind the ship at the end.
     pub channel: Option<ChannelReport>,
     /// Whether the speed ran to its end (not stopped).
@@ -305,6 +312,9 @@ impl SpeedRunner {
         // The coupling interval in DEM steps.
         let sub = ((scene.time.fluid_interval_s.get() / sim.dt).floor() as usize).max(1);
         sim.external_every = sub;
+        if scene.time.coasting {
+            sim.coast_margin_m = Some(COAST_MARGIN_FRACTION_OF_H * field.spec.thickness_m);
+        }
         let mass0 = sim.bodies.mass.iter().sum();
         Ok(SpeedRunner {
             speed_mps: speed,
@@ -525,6 +535,8 @@ impl SpeedRunner {
             floes: self.sim.bodies.len(),
             ice_mass_kg: (self.mass0, self.sim.bodies.mass.iter().sum()),
             stage_seconds: self.sim.seconds,
+            floe_steps: (self.sim.awake_body_steps, self.sim.coasting_body_steps),
+            coast_violations: self.sim.coast_violations,
             channel,
             finished: p.step >= self.steps,
         }

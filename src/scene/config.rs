@@ -376,6 +376,9 @@ pub struct Time {
     /// often and held over the DEM steps in between (as a CFD-DEM coupling holds them over
     /// the DEM sub-steps of a CFD step), and the ship's body steps this often.
     pub fluid_interval_s: Positive,
+    /// Let floes that cannot touch anything during a coupling interval skip its DEM steps
+    /// (moved once at its end; see the README).
+    pub coasting: bool,
 }
 
 impl Default for Time {
@@ -385,6 +388,7 @@ impl Default for Time {
             dt_safety_factor: OpenFraction::new(0.2).expect("constant"),
             duration_s: None,
             fluid_interval_s: Positive::new(1e-3).expect("constant"),
+            coasting: true,
         }
     }
 }
