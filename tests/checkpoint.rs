@@ -3,6 +3,8 @@
 //! resistance samples, floe poses), for both floe models; a checkpoint of another speed or
 //! a damaged file is refused with a message.
 
+mod common;
+
 use std::sync::atomic::AtomicBool;
 
 use packice::hull;
@@ -10,65 +12,13 @@ use packice::ice_field::{self, FieldSpec};
 use packice::run::speed::{Advance, Prepared, SpeedCheckpoint, SpeedRunner};
 use packice::scene;
 
-const SCENE: &str = r#"
-version = 1
-name = "small-resume"
-seed = 3
-
-[tank]
-length_m = 10.0
-width_m = 1.2
-water_depth_m = 2.0
-air_height_m = 1.0
-
-[ship]
-speeds_mps = [0.8]
-start_bow_x_m = 1.95
-
-[ship.hull]
-type = "parametric"
-loa_m = 1.6
-lpp_m = 1.55
-beam_m = 0.30
-depth_m = 0.15
-draft_m = 0.09
-block_coefficient = 0.80
-stations = 24
-
-[ice]
-thickness_m = 0.03
-density_kg_m3 = 917.0
-youngs_modulus_pa = 2.0e8
-poisson_ratio = 0.30
-floe_model = "MODEL"
-
-[ice.field]
-x_start_m = 2.0
-length_m = 0.6
-width_m = 1.2
-concentration = 0.50
-
-[[ice.classes]]
-length_m = 0.1
-width_m = 0.1
-probability = 1.0
-
-[contact.ice_ice]
-friction = 0.10
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[contact.ship_ice]
-friction = 0.40
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[flow]
-model = "potential"
-"#;
+/// The short ship into a 0.6 m strip of 0.1 m floes at 50 %.
+fn scene(model: &str) -> String {
+    common::short_ship_scene("small-resume", 3, 1.2, 0.6, 0.5, model, "potential")
+}
 
 fn resumed_equals_uninterrupted(model: &str) {
-    let text = SCENE.replace("MODEL", model);
+    let text = scene(model);
     let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-resume")).unwrap();
     let s = &loaded.scene;
     let hull = hull::from_scene(&loaded).unwrap().unwrap();
@@ -135,7 +85,7 @@ fn a_resumed_composite_run_ends_where_the_uninterrupted_one_does() {
 
 #[test]
 fn a_wrong_or_damaged_checkpoint_is_refused() {
-    let text = SCENE.replace("MODEL", "rounded_plate");
+    let text = scene("rounded_plate");
     let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-resume")).unwrap();
     let s = &loaded.scene;
     let hull = hull::from_scene(&loaded).unwrap().unwrap();
@@ -175,7 +125,7 @@ fn csv_without_wall(path: &std::path::Path) -> Vec<String> {
 fn packice_run_interrupted_and_resumed_gives_the_uninterrupted_summary() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("small.toml");
-    std::fs::write(&scene_path, SCENE.replace("MODEL", "rounded_plate")).unwrap();
+    std::fs::write(&scene_path, scene("rounded_plate")).unwrap();
     let exe = env!("CARGO_BIN_EXE_packice");
     let args = |out: &str| {
         vec![

@@ -5,6 +5,8 @@
 //! in the ice), floes ahead of the bow are pushed forwards, and the ship keeps its prescribed
 //! speed with heave and pitch small.
 
+mod common;
+
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
 use packice::run::speed::{Prepared, run_speed};
@@ -141,70 +143,38 @@ fn packice_run_writes_the_time_series_and_the_summary() {
     assert!(speed["ice_resistance_n"].is_null());
     assert!(speed["open_water_resistance_n"].as_f64().unwrap() > 0.0);
     assert!(speed["steps"].as_u64().unwrap() > 1000);
+    // Frames: the collection lists floes and hull at each frame, both closed and outward.
+    let out_dir = dir.path().join("out");
+    let pvd = std::fs::read_to_string(out_dir.join("frames_U0.500.pvd")).unwrap();
+    assert!(pvd.contains("frames/U0.500/floes_0000.vtp") && pvd.contains("hull_0001.vtp"));
+    let frames = out_dir.join("frames/U0.500");
+    common::assert_meshes_valid(&[
+        &frames.join("floes_0001.vtp"),
+        &frames.join("hull_0001.vtp"),
+    ]);
+    assert!(frames.join("top_0000.png").is_file());
+    let svg = std::fs::read_to_string(out_dir.join("force_U0.500.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("ice resistance"));
 }
 
-/// A short ship (1.6 m, beam 0.3 m) through a 2.4 m x 1.4 m field of 0.1 m floes at 60 %,
-/// in the potential flow, until its bow leaves the ice: the track behind it is clear.
-const CHANNEL_SCENE: &str = r#"
-version = 1
-name = "small-channel"
-seed = 11
-
-[tank]
-length_m = 6.0
-width_m = 1.4
-water_depth_m = 2.0
-air_height_m = 1.0
-
-[ship]
-speeds_mps = [0.8]
-start_bow_x_m = 1.9
-
-[ship.hull]
-type = "parametric"
-loa_m = 1.6
-lpp_m = 1.55
-beam_m = 0.30
-depth_m = 0.15
-draft_m = 0.09
-block_coefficient = 0.80
-stations = 30
-
-[ice]
-thickness_m = 0.03
-density_kg_m3 = 917.0
-youngs_modulus_pa = 2.0e8
-poisson_ratio = 0.30
-floe_model = "rounded_plate"
-
-[ice.field]
-x_start_m = 2.0
-length_m = 2.4
-width_m = 1.4
-concentration = 0.60
-
-[[ice.classes]]
-length_m = 0.1
-width_m = 0.1
-probability = 1.0
-
-[contact.ice_ice]
-friction = 0.10
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[contact.ship_ice]
-friction = 0.40
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[flow]
-model = "potential"
-"#;
+/// The short ship through a 2.4 m x 1.4 m field of 0.1 m floes at 60 %, in the potential
+/// flow, until its bow leaves the ice: the track behind it is clear.
+fn channel_scene() -> String {
+    common::short_ship_scene(
+        "small-channel",
+        11,
+        1.4,
+        2.4,
+        0.6,
+        "rounded_plate",
+        "potential",
+    )
+}
 
 #[test]
 fn a_pass_opens_a_channel_and_keeps_every_floe() {
-    let loaded = scene::parse(CHANNEL_SCENE, scene::SceneOrigin::Builtin("small-channel")).unwrap();
+    let text = channel_scene();
+    let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-channel")).unwrap();
     let s = &loaded.scene;
     let hull = hull::from_scene(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();

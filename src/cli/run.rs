@@ -559,7 +559,11 @@ fn print_table(summary: &Summary, thickness_m: Real) {
             ice,
             r.open_water_resistance_n,
             total,
-            format!("{:.2}-{:.2}", r.window_s.0, r.window_s.1),
+            if r.window_s.1 > r.window_s.0 {
+                format!("{:.2}-{:.2}", r.window_s.0, r.window_s.1)
+            } else {
+                "-".to_owned()
+            },
             r.steps,
             r.wall_s,
             channel,

@@ -471,21 +471,30 @@ impl FloeSim {
             return;
         }
         for k in 0..self.bodies.len() {
-            self.awake[k] = false;
-            self.calm_time[k] = 0.0;
-            self.bodies.v[k] = Vector3::zeros();
-            self.bodies.l[k] = Vector3::zeros();
-            self.bodies.w[k] = Vector3::zeros();
+            self.fall_asleep(k);
         }
-        self.spheres
-            .v
-            .iter_mut()
-            .for_each(|v| *v = Vector3::zeros());
-        self.spheres
-            .w
-            .iter_mut()
-            .for_each(|w| *w = Vector3::zeros());
         self.refresh_mask();
+    }
+
+    /// Whether floe `k` moves slower than the rule's speed (its centre, and its corners
+    /// through its spin).
+    fn is_calm(&self, k: usize, rule: &SleepRule) -> bool {
+        let b = &self.bodies;
+        let reach = 0.5 * self.size[k].xy().norm();
+        b.v[k].norm() < rule.speed_mps && b.w[k].norm() * reach < rule.speed_mps
+    }
+
+    /// Puts floe `k` to sleep: frozen where it is (the masks are refreshed by the caller).
+    fn fall_asleep(&mut self, k: usize) {
+        self.awake[k] = false;
+        self.calm_time[k] = 0.0;
+        self.bodies.v[k] = Vector3::zeros();
+        self.bodies.l[k] = Vector3::zeros();
+        self.bodies.w[k] = Vector3::zeros();
+        for i in self.body_spheres[k]..self.body_spheres[k + 1] {
+            self.spheres.v[i] = Vector3::zeros();
+            self.spheres.w[i] = Vector3::zeros();
+        }
     }
 
     /// Wakes floe `k`; its external force is evaluated afresh at the next step.
@@ -760,25 +769,13 @@ impl FloeSim {
             if self.coasting[k] {
                 self.catch_up(k);
                 if let Some(rule) = self.sleep {
-                    let b = &self.bodies;
-                    let reach = 0.5 * self.size[k].xy().norm();
-                    let calm =
-                        b.v[k].norm() < rule.speed_mps && b.w[k].norm() * reach < rule.speed_mps;
-                    self.calm_time[k] = if calm {
+                    self.calm_time[k] = if self.is_calm(k, &rule) {
                         self.calm_time[k] + interval_s
                     } else {
                         0.0
                     };
                     if self.calm_time[k] >= rule.duration_s {
-                        self.calm_time[k] = 0.0;
-                        self.awake[k] = false;
-                        self.bodies.v[k] = Vector3::zeros();
-                        self.bodies.l[k] = Vector3::zeros();
-                        self.bodies.w[k] = Vector3::zeros();
-                        for i in self.body_spheres[k]..self.body_spheres[k + 1] {
-                            self.spheres.v[i] = Vector3::zeros();
-                            self.spheres.w[i] = Vector3::zeros();
-                        }
+                        self.fall_asleep(k);
                     }
                 }
             }
@@ -1191,9 +1188,7 @@ impl FloeSim {
                 // Coasting floes are looked at when their interval ends.
                 continue;
             }
-            let reach = 0.5 * self.size[k].xy().norm();
-            let calm = b.v[k].norm() < rule.speed_mps && b.w[k].norm() * reach < rule.speed_mps;
-            if calm && !touching_hull(k) {
+            if self.is_calm(k, &rule) && !touching_hull(k) {
                 self.calm_time[k] += self.dt;
             } else {
                 self.calm_time[k] = 0.0;
@@ -1203,17 +1198,8 @@ impl FloeSim {
             }
         }
         for k in falling_asleep {
-            // Falling asleep: freeze.
-            self.awake[k] = false;
+            self.fall_asleep(k);
             changed = true;
-            self.calm_time[k] = 0.0;
-            self.bodies.v[k] = Vector3::zeros();
-            self.bodies.l[k] = Vector3::zeros();
-            self.bodies.w[k] = Vector3::zeros();
-            for i in self.body_spheres[k]..self.body_spheres[k + 1] {
-                self.spheres.v[i] = Vector3::zeros();
-                self.spheres.w[i] = Vector3::zeros();
-            }
         }
         if changed {
             self.refresh_mask();

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::hull::HullMesh;
 use crate::ice_field::IceField;
-use crate::math::{Point3, Pose, Real, Rotation, Vector3};
+use crate::math::{Pose, Real, Rotation, Vector3};
 use crate::{Error, Result};
 
 /// A box in the world: a floe's plate.
@@ -45,36 +45,8 @@ pub fn write_floes(field: &IceField, path: &Path) -> Result<()> {
 
 /// Writes `boxes` as PolyData.
 pub fn write_boxes(boxes: &[PosedBox], path: &Path) -> Result<()> {
-    let io = |e| Error::io("writing", path, e);
-    let file = std::fs::File::create(path).map_err(io)?;
-    let mut out = std::io::BufWriter::new(file);
-    let n = boxes.len();
-    write!(
-        out,
-        "<?xml version=\"1.0\"?>\n\
-         <VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\">\n\
-         <PolyData>\n\
-         <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n\
-         <Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
-        8 * n,
-        6 * n
-    )
-    .map_err(io)?;
-    for b in boxes {
-        // Bottom corners counter-clockwise seen from above, then the top ones.
-        let half = 0.5 * b.size;
-        for z in [-half.z, half.z] {
-            for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                let p = b.centre + b.rotation * Vector3::new(sx * half.x, sy * half.y, z);
-                writeln!(out, "{} {} {}", p.x, p.y, p.z).map_err(io)?;
-            }
-        }
-    }
-    out.write_all(
-        b"</DataArray>\n</Points>\n<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n",
-    )
-    .map_err(io)?;
-    // Faces with outward normals (right-hand rule): bottom, top, then the four sides.
+    // Bottom corners counter-clockwise seen from above, then the top ones; faces with outward
+    // normals (right-hand rule): bottom, top, then the four sides.
     const FACES: [[usize; 4]; 6] = [
         [0, 3, 2, 1],
         [4, 5, 6, 7],
@@ -83,52 +55,73 @@ pub fn write_boxes(boxes: &[PosedBox], path: &Path) -> Result<()> {
         [2, 3, 7, 6],
         [3, 0, 4, 7],
     ];
-    for k in 0..n {
-        for face in FACES {
-            let b = 8 * k;
-            writeln!(
-                out,
-                "{} {} {} {}",
-                b + face[0],
-                b + face[1],
-                b + face[2],
-                b + face[3]
-            )
-            .map_err(io)?;
+    let mut points = Vec::with_capacity(8 * boxes.len());
+    for b in boxes {
+        let half = 0.5 * b.size;
+        for z in [-half.z, half.z] {
+            for (sx, sy) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+                points.push(b.centre + b.rotation * Vector3::new(sx * half.x, sy * half.y, z));
+            }
         }
     }
-    out.write_all(b"</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n")
-        .map_err(io)?;
-    for k in 1..=6 * n {
-        writeln!(out, "{}", 4 * k).map_err(io)?;
-    }
-    out.write_all(
-        b"</DataArray>\n</Polys>\n<CellData Scalars=\"class\">\n\
-          <DataArray type=\"Int32\" Name=\"floe_id\" format=\"ascii\">\n",
+    let connectivity = (0..boxes.len())
+        .flat_map(|k| {
+            FACES
+                .iter()
+                .flat_map(move |f| f.iter().map(move |&c| 8 * k + c))
+        })
+        .collect();
+    let per_face = |value: fn(&PosedBox) -> u32| -> Vec<u32> {
+        boxes.iter().flat_map(|b| [value(b); 6]).collect()
+    };
+    write_polydata(
+        &PolyData {
+            points,
+            connectivity,
+            corners: 4,
+            cell_data: vec![
+                ("floe_id", per_face(|b| b.id)),
+                ("class", per_face(|b| b.class)),
+            ],
+        },
+        path,
     )
-    .map_err(io)?;
-    for b in boxes {
-        for _ in 0..6 {
-            writeln!(out, "{}", b.id).map_err(io)?;
-        }
-    }
-    out.write_all(b"</DataArray>\n<DataArray type=\"Int32\" Name=\"class\" format=\"ascii\">\n")
-        .map_err(io)?;
-    for b in boxes {
-        for _ in 0..6 {
-            writeln!(out, "{}", b.class).map_err(io)?;
-        }
-    }
-    out.write_all(b"</DataArray>\n</CellData>\n</Piece>\n</PolyData>\n</VTKFile>\n")
-        .map_err(io)?;
-    out.flush().map_err(io)
 }
 
 /// Writes `mesh` moved by `pose` as PolyData triangles.
 pub fn write_mesh(mesh: &HullMesh, pose: &Pose, path: &Path) -> Result<()> {
+    write_polydata(
+        &PolyData {
+            points: mesh
+                .vertices
+                .iter()
+                .map(|v| (pose * v).coords)
+                .collect::<Vec<Vector3>>(),
+            connectivity: mesh
+                .triangles
+                .iter()
+                .flat_map(|t| t.iter().map(|&i| i as usize))
+                .collect(),
+            corners: 3,
+            cell_data: Vec::new(),
+        },
+        path,
+    )
+}
+
+/// Polygons of `corners` points each, with integer cell data.
+struct PolyData {
+    points: Vec<Vector3>,
+    connectivity: Vec<usize>,
+    corners: usize,
+    cell_data: Vec<(&'static str, Vec<u32>)>,
+}
+
+fn write_polydata(data: &PolyData, path: &Path) -> Result<()> {
     let io = |e| Error::io("writing", path, e);
     let file = std::fs::File::create(path).map_err(io)?;
     let mut out = std::io::BufWriter::new(file);
+    let polys = data.connectivity.len() / data.corners;
     write!(
         out,
         "<?xml version=\"1.0\"?>\n\
@@ -136,27 +129,48 @@ pub fn write_mesh(mesh: &HullMesh, pose: &Pose, path: &Path) -> Result<()> {
          <PolyData>\n\
          <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n\
          <Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
-        mesh.vertices.len(),
-        mesh.triangles.len()
+        data.points.len(),
+        polys
     )
     .map_err(io)?;
-    for v in &mesh.vertices {
-        let p: Point3 = pose * v;
+    for p in &data.points {
         writeln!(out, "{} {} {}", p.x, p.y, p.z).map_err(io)?;
     }
     out.write_all(
         b"</DataArray>\n</Points>\n<Polys>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n",
     )
     .map_err(io)?;
-    for t in &mesh.triangles {
-        writeln!(out, "{} {} {}", t[0], t[1], t[2]).map_err(io)?;
+    for poly in data.connectivity.chunks(data.corners) {
+        let line: Vec<String> = poly.iter().map(|i| i.to_string()).collect();
+        writeln!(out, "{}", line.join(" ")).map_err(io)?;
     }
     out.write_all(b"</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n")
         .map_err(io)?;
-    for k in 1..=mesh.triangles.len() {
-        writeln!(out, "{}", 3 * k).map_err(io)?;
+    for k in 1..=polys {
+        writeln!(out, "{}", data.corners * k).map_err(io)?;
     }
-    out.write_all(b"</DataArray>\n</Polys>\n</Piece>\n</PolyData>\n</VTKFile>\n")
+    out.write_all(b"</DataArray>\n</Polys>\n").map_err(io)?;
+    if let Some((first, _)) = data.cell_data.first() {
+        write!(
+            out,
+            "<CellData Scalars=\"{}\">\n",
+            data.cell_data.last().map_or(*first, |c| c.0)
+        )
+        .map_err(io)?;
+        for (name, values) in &data.cell_data {
+            writeln!(
+                out,
+                "<DataArray type=\"Int32\" Name=\"{name}\" format=\"ascii\">"
+            )
+            .map_err(io)?;
+            for v in values {
+                writeln!(out, "{v}").map_err(io)?;
+            }
+            out.write_all(b"</DataArray>\n").map_err(io)?;
+        }
+        out.write_all(b"</CellData>\n").map_err(io)?;
+    }
+    out.write_all(b"</Piece>\n</PolyData>\n</VTKFile>\n")
         .map_err(io)?;
     out.flush().map_err(io)
 }

@@ -51,3 +51,94 @@ pub fn paper_hull(stations: usize) -> ParametricHull {
         stations,
     }
 }
+
+/// A short ship (1.6 m long, beam 0.3 m, draft 0.09 m) that starts 5 cm before a field of
+/// 0.1 m x 0.1 m x 0.03 m floes, `field_length_m` long, as wide as the tank (`width_m`), at
+/// `concentration`, with floe model `model` and flow model `flow`: a whole pass in seconds.
+#[allow(dead_code)]
+pub fn short_ship_scene(
+    name: &str,
+    seed: u64,
+    width_m: Real,
+    field_length_m: Real,
+    concentration: Real,
+    model: &str,
+    flow: &str,
+) -> String {
+    format!(
+        r#"
+version = 1
+name = "{name}"
+seed = {seed}
+
+[tank]
+length_m = 10.0
+width_m = {width_m}
+water_depth_m = 2.0
+air_height_m = 1.0
+
+[ship]
+speeds_mps = [0.8]
+start_bow_x_m = 1.95
+
+[ship.hull]
+type = "parametric"
+loa_m = 1.6
+lpp_m = 1.55
+beam_m = 0.30
+depth_m = 0.15
+draft_m = 0.09
+block_coefficient = 0.80
+stations = 30
+
+[ice]
+thickness_m = 0.03
+density_kg_m3 = 917.0
+youngs_modulus_pa = 2.0e8
+poisson_ratio = 0.30
+floe_model = "{model}"
+
+[ice.field]
+x_start_m = 2.0
+length_m = {field_length_m}
+width_m = {width_m}
+concentration = {concentration}
+
+[[ice.classes]]
+length_m = 0.1
+width_m = 0.1
+probability = 1.0
+
+[contact.ice_ice]
+friction = 0.10
+normal_restitution = 0.5
+tangential_restitution = 0.5
+
+[contact.ship_ice]
+friction = 0.40
+normal_restitution = 0.5
+tangential_restitution = 0.5
+
+[flow]
+model = "{flow}"
+"#
+    )
+}
+
+/// Runs `scripts/validate_mesh.py` (meshio) on `paths`: every surface must be watertight,
+/// oriented and outward.
+#[allow(dead_code)]
+pub fn assert_meshes_valid(paths: &[&std::path::Path]) {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate_mesh.py");
+    let out = std::process::Command::new("python3")
+        .arg(&script)
+        .args(paths)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "validate_mesh.py failed (is meshio installed? scripts/test_all.sh installs it):\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
