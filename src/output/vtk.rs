@@ -151,9 +151,10 @@ fn write_polydata(data: &PolyData, path: &Path) -> Result<()> {
     }
     out.write_all(b"</DataArray>\n</Polys>\n").map_err(io)?;
     if let Some((first, _)) = data.cell_data.first() {
-        write!(
+        // The last array is the active scalar (the class, for floes).
+        writeln!(
             out,
-            "<CellData Scalars=\"{}\">\n",
+            "<CellData Scalars=\"{}\">",
             data.cell_data.last().map_or(*first, |c| c.0)
         )
         .map_err(io)?;
