@@ -18,9 +18,9 @@ enum Command {
     /// Generate a pack-ice field (paper §3.2) and write floes.csv, generation.json, a PNG top
     /// view and a VTK file; print the Tab. 3-style count table.
     Generate(cli::generate::Args),
-    /// Sail the scene's ship through its ice field at each speed (experimental: slow, and
-    /// without frames, pictures or checkpoints yet); writes timeseries_U<speed>.csv and
-    /// summary.json.
+    /// Sail the scene's ship through its ice field at each speed and print the ice,
+    /// open-water and total resistance; writes summary.json, time series, force histories,
+    /// VTK frames and top views, with checkpoints (Ctrl-C stops, --resume continues).
     Run(cli::run::Args),
     /// Build (parametric) or check (STL) the scene's hull and write it as STL.
     Hull(cli::hull::HullArgs),

@@ -193,8 +193,8 @@ pub fn run(args: Args) -> Result<()> {
             };
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("creating `{}`", out.display()))?;
-            // A new run replaces the results and checkpoints of an old one in the folder.
-            for sub in ["results", "checkpoints"] {
+            // A new run replaces the results, checkpoints and frames of an old one.
+            for sub in ["results", "checkpoints", "frames"] {
                 let dir = out.join(sub);
                 if dir.exists() {
                     std::fs::remove_dir_all(&dir)
