@@ -200,6 +200,8 @@ pub struct FloeSim {
     pub coast_violations: usize,
     /// Sum over steps of the coasting floes.
     pub coasting_body_steps: u64,
+    /// Per floe: moved by a catch-up since the last neighbour-list check.
+    moved_since_check: Vec<bool>,
 }
 
 /// Everything of a [`FloeSim`] that changes as it steps (what its construction from the
@@ -243,6 +245,7 @@ pub struct FloeSimState {
     coast_steps: usize,
     coast_violations: usize,
     coasting_body_steps: u64,
+    moved_since_check: Vec<bool>,
 }
 
 /// Floe `k`'s core plate and the bounding box of its rounded plate.
@@ -420,6 +423,7 @@ impl FloeSimBuilder {
             coast_steps: 0,
             coast_violations: 0,
             coasting_body_steps: 0,
+            moved_since_check: Vec::new(),
         };
         if sim.model == FloeModel::RoundedPlate {
             let nb = sim.bodies.len();
@@ -447,6 +451,7 @@ impl FloeSimBuilder {
         sim.active = vec![true; nb];
         sim.coasting = vec![false; nb];
         sim.in_contact = vec![false; nb];
+        sim.moved_since_check = vec![false; nb];
         sim.calm_time = vec![0.0; nb];
         sim.held = vec![(Vector3::zeros(), Vector3::zeros()); nb];
         sim.held_stale = vec![true; nb];
@@ -550,25 +555,35 @@ impl FloeSim {
             return;
         }
         let b = &self.bodies;
-        let (sphere_body, sphere_offset) = (&self.sphere_body, &self.sphere_offset);
+        let sphere_offset = &self.sphere_offset;
         let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
         let s = &mut self.spheres;
-        s.x.par_iter_mut()
-            .zip(s.v.par_iter_mut())
-            .zip(s.w.par_iter_mut())
-            .zip(s.mass.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (((x, v), w), m))| {
-                let k = sphere_body[i] as usize;
-                if awake.is_some_and(|a| !a[k]) {
-                    return;
-                }
-                let arm = b.q[k] * sphere_offset[i];
-                *x = b.x[k] + arm;
-                *v = b.v[k] + b.w[k].cross(&arm);
-                *w = b.w[k];
-                *m = b.mass[k];
-            });
+        // Each active floe's spheres, as disjoint slices.
+        let mut parts = Vec::with_capacity(b.len());
+        let (mut x, mut v, mut w, mut m) =
+            (&mut s.x[..], &mut s.v[..], &mut s.w[..], &mut s.mass[..]);
+        for k in 0..b.len() {
+            let n = self.body_spheres[k + 1] - self.body_spheres[k];
+            let (xk, xr) = x.split_at_mut(n);
+            let (vk, vr) = v.split_at_mut(n);
+            let (wk, wr) = w.split_at_mut(n);
+            let (mk, mr) = m.split_at_mut(n);
+            (x, v, w, m) = (xr, vr, wr, mr);
+            if awake.is_none_or(|a| a[k]) {
+                parts.push((k, xk, vk, wk, mk));
+            }
+        }
+        let body_spheres = &self.body_spheres;
+        parts.into_par_iter().for_each(|(k, xk, vk, wk, mk)| {
+            let offsets = &sphere_offset[body_spheres[k]..body_spheres[k + 1]];
+            for (i, o) in offsets.iter().enumerate() {
+                let arm = b.q[k] * o;
+                xk[i] = b.x[k] + arm;
+                vk[i] = b.v[k] + b.w[k].cross(&arm);
+                wk[i] = b.w[k];
+                mk[i] = b.mass[k];
+            }
+        });
     }
 
     fn rebuild(&mut self) {
@@ -746,6 +761,7 @@ impl FloeSim {
         }
         self.coasting[k] = false;
         self.active[k] = self.awake[k];
+        self.moved_since_check[k] = true;
         // Its spheres and plate where it now is.
         let spheres: Vec<u32> =
             (self.body_spheres[k] as u32..self.body_spheres[k + 1] as u32).collect();
@@ -913,20 +929,27 @@ impl FloeSim {
             })
             .collect();
         let per_body = &per_body;
-        let slot = (0..s.len())
-            .into_par_iter()
-            .flat_map_iter(|i| {
-                let a = sphere_body[i] as usize;
-                index[offsets[i]..offsets[i + 1]].iter().map(move |&j| {
-                    let b = sphere_body[j as usize];
-                    per_body[a]
-                        .0
-                        .iter()
-                        .find(|p| p.0 == b)
-                        .map_or(1, |p| p.1.max(1))
-                })
-            })
-            .collect();
+        // Each sphere's row of shares; an inactive sphere's is not read, so it stays 1.
+        let mut slot = vec![1u16; index.len()];
+        let mut rows: Vec<(usize, &mut [u16])> = Vec::with_capacity(self.bodies.len());
+        let mut rest = &mut slot[..];
+        for a in 0..self.bodies.len() {
+            let (lo, hi) = (offsets[body_spheres[a]], offsets[body_spheres[a + 1]]);
+            let (row, tail) = rest.split_at_mut(hi - lo);
+            rest = tail;
+            if awake.is_none_or(|w| w[a]) && !per_body[a].0.is_empty() {
+                rows.push((a, row));
+            }
+        }
+        rows.into_par_iter().for_each(|(a, row)| {
+            let base = offsets[body_spheres[a]];
+            for (n, j) in index[base..offsets[body_spheres[a + 1]]].iter().enumerate() {
+                let b = sphere_body[*j as usize];
+                if let Some(p) = per_body[a].0.iter().find(|p| p.0 == b) {
+                    row[n] = p.1.max(1);
+                }
+            }
+        });
         let wall = sphere_body
             .par_iter()
             .map(|&a| per_body[a as usize].1.map(|n| n.max(1)))
@@ -1096,10 +1119,22 @@ impl FloeSim {
         seconds.time(Stage::BroadPhase, || {
             let stale = match &self.plates {
                 Some(p) => p.list.needs_rebuild(&self.bodies.x),
+                None if self.active_mask().is_some() => {
+                    // Only the spheres of the floes that moved since the last check: the
+                    // active ones and those just brought back from coasting.
+                    let moved: Vec<std::ops::Range<usize>> = (0..self.bodies.len())
+                        .filter(|&k| self.active[k] || self.moved_since_check[k])
+                        .map(|k| self.body_spheres[k]..self.body_spheres[k + 1])
+                        .collect();
+                    self.list.needs_rebuild_of(&self.spheres.x, &moved)
+                }
                 None => self.list.needs_rebuild(&self.spheres.x),
             };
             if stale {
                 self.rebuild();
+            }
+            if self.coast_margin_m.is_some() {
+                self.moved_since_check.fill(false);
             }
         });
         self.time += dt;
@@ -1365,6 +1400,7 @@ impl FloeSim {
             coast_steps: self.coast_steps,
             coast_violations: self.coast_violations,
             coasting_body_steps: self.coasting_body_steps,
+            moved_since_check: self.moved_since_check.clone(),
         }
     }
 
@@ -1423,6 +1459,7 @@ impl FloeSim {
         self.coast_steps = state.coast_steps;
         self.coast_violations = state.coast_violations;
         self.coasting_body_steps = state.coasting_body_steps;
+        self.moved_since_check = state.moved_since_check;
         self.last_good = None;
         self.refresh_mask();
         Ok(())

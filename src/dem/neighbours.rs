@@ -51,6 +51,21 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
             .any(|(a, b)| (a - b).norm_squared() > limit)
     }
 
+    /// [`Self::needs_rebuild`] for a list whose other entries have not moved since the last
+    /// check: only the ranges `moved` of `x` are looked at.
+    pub fn needs_rebuild_of(&self, x: &[Vector3], moved: &[std::ops::Range<usize>]) -> bool {
+        if self.built_at.len() != x.len() {
+            return true;
+        }
+        let limit = 0.25 * self.skin * self.skin;
+        moved.par_iter().any(|r| {
+            x[r.clone()]
+                .iter()
+                .zip(&self.built_at[r.clone()])
+                .any(|(a, b)| (a - b).norm_squared() > limit)
+        })
+    }
+
     /// Rebuilds the list for positions `x` and radii `r`, keeping the history of every pair
     /// that stays listed. `same_body(i, j)` excludes pairs of one rigid body.
     pub fn rebuild(

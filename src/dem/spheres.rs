@@ -155,7 +155,7 @@ pub struct ForceStats {
 /// Computes every sphere's force and torque, updating the tangential histories.
 /// `near_walls[i]` has bit k set when wall k may touch sphere i before the next neighbour
 /// build; other walls are skipped. With `options.sleeping`, spheres marked inactive (of
-/// sleeping bodies) are skipped (zero force), and an active sphere touching an inactive one
+/// sleeping bodies) are skipped (their force and torque are left as they were), and an active sphere touching an inactive one
 /// marks it in `sleeping.woken`. With `options.shares` (spheres of rigid clumps), the
 /// effective mass of each contact is divided among the contacts its two bodies share.
 pub fn compute_forces(
@@ -202,8 +202,7 @@ pub fn compute_forces(
                 if let Some(mask) = sleeping
                     && !mask.active[i]
                 {
-                    f[k] = Vector3::zeros();
-                    t[k] = Vector3::zeros();
+                    // Left as it was: nothing reads an inactive sphere's force.
                     continue;
                 }
                 let (xi, vi, wi, ri, mi) = (x[i], v[i], w[i], radius[i], mass[i]);
