@@ -15,7 +15,7 @@ pub enum Stage {
     Integrate,
     /// NaN and runaway checks.
     Checks,
-    /// Sleeping and waking.
+    /// Sleeping and waking, and the choice of coasting floes.
     Sleep,
 }
 
@@ -30,7 +30,7 @@ pub struct StageSeconds {
     pub integrate: f64,
     /// Checks, s.
     pub checks: f64,
-    /// Sleeping and waking, s.
+    /// Sleeping and waking, and the choice of coasting floes, s.
     pub sleep: f64,
 }
 
