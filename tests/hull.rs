@@ -204,20 +204,7 @@ fn meshio_finds_the_written_hull_watertight_with_the_same_volume() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("hull.stl");
     stl::write(&hull.mesh, &path, StlFormat::Binary).unwrap();
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate_mesh.py");
-    let out = std::process::Command::new("python3")
-        .arg(&script)
-        .arg(&path)
-        .arg("--json")
-        .output()
-        .expect("python3 runs");
-    assert!(
-        out.status.success(),
-        "validate_mesh.py failed (is meshio installed? scripts/test_all.sh installs it):\n{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = &assert_meshes_valid(&[&path])[0];
     let r = &report["reports"][0];
     assert_eq!(r["watertight"], true);
     assert_eq!(r["oriented"], true);

@@ -25,7 +25,7 @@ use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateHistory, plate_plate}
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS, SNAPSHOT_EVERY};
 use super::spheres::{
     ContactShares, ForceOptions, ForceStats, SleepMask, SphereInteractions, SphereSet,
-    compute_forces, walls_within_reach,
+    compute_forces, walls_within, walls_within_reach,
 };
 use super::timestep::{
     StepLimits, floe_contact_mass, hertz_contact_time, linear_contact_time, rayleigh_time,
@@ -181,8 +181,9 @@ pub struct FloeSim {
     held_stale: Vec<bool>,
     /// Spheres that touched the hull in the last step.
     hull_touched: Vec<u32>,
-    /// Floes near the hull at the last search (see [`Self::hull_candidates`]).
-    hull_near: Vec<u32>,
+    /// Floes near the hull at the last search (see [`Self::hull_candidates`]); `None` before
+    /// the first.
+    hull_near: Option<Vec<u32>>,
     /// The lightest contact mass (kg) and the smallest sphere radius (m) of the field.
     contact_scales: (Real, Real),
     /// Coasting, if enabled: the margin, m (see [`super::coasting`]).
@@ -239,7 +240,7 @@ pub struct FloeSimState {
     held: Vec<(Vector3, Vector3)>,
     held_stale: Vec<bool>,
     hull_touched: Vec<u32>,
-    hull_near: Vec<u32>,
+    hull_near: Option<Vec<u32>>,
     coasting: Vec<bool>,
     in_contact: Vec<bool>,
     coast_steps: usize,
@@ -414,7 +415,7 @@ impl FloeSimBuilder {
             held: Vec::new(),
             held_stale: Vec::new(),
             hull_touched: Vec::new(),
-            hull_near: Vec::new(),
+            hull_near: None,
             contact_scales: (Real::INFINITY, Real::INFINITY),
             coast_margin_m: None,
             coasting: Vec::new(),
@@ -487,6 +488,17 @@ impl FloeSim {
         let b = &self.bodies;
         let reach = 0.5 * self.size[k].xy().norm();
         b.v[k].norm() < rule.speed_mps && b.w[k].norm() * reach < rule.speed_mps
+    }
+
+    /// The floes touching the hull in the last step, ascending.
+    fn floes_on_hull(&self) -> Vec<u32> {
+        let mut on_hull: Vec<u32> = self
+            .hull_touched
+            .iter()
+            .map(|&i| self.sphere_body[i as usize])
+            .collect();
+        on_hull.dedup();
+        on_hull
     }
 
     /// Puts floe `k` to sleep: frozen where it is (the masks are refreshed by the caller).
@@ -596,13 +608,7 @@ impl FloeSim {
                 .x
                 .iter()
                 .zip(&p.reach)
-                .map(|(x, r)| {
-                    walls
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, w)| w.distance(x) < r + skin)
-                        .fold(0u8, |m, (k, _)| m | (1 << k))
-                })
+                .map(|(x, r)| walls_within(walls, x, r + skin))
                 .collect();
             return;
         }
@@ -807,12 +813,7 @@ impl FloeSim {
             .map(|k| b.v[k].norm() + spin(k))
             .fold(0.0, Real::max);
         let v_cap = 2.0 * (hull_speed + fastest);
-        let mut on_hull: Vec<u32> = self
-            .hull_touched
-            .iter()
-            .map(|&i| self.sphere_body[i as usize])
-            .collect();
-        on_hull.dedup();
+        let on_hull = self.floes_on_hull();
         let walls = &self.interactions.walls;
         let floes: Vec<CoastFloe> = (0..b.len())
             .map(|k| {
@@ -849,29 +850,28 @@ impl FloeSim {
         let hull = self.hull.as_ref()?;
         let b = &self.bodies;
         let every = self.external_every.max(1);
-        if self.steps.is_multiple_of(every) || self.hull_near.is_empty() {
+        if self.steps.is_multiple_of(every) || self.hull_near.is_none() {
             let fastest = (0..b.len())
                 .filter(|&k| self.active[k])
                 .map(|k| b.v[k].norm() + b.w[k].norm() * 0.5 * self.size[k].norm())
                 .fold(0.0, Real::max);
             let slack = 2.0 * (hull.max_point_speed() + fastest) * every as Real * self.dt;
             let size = &self.size;
-            self.hull_near = (0..b.len())
-                .into_par_iter()
-                .with_min_len(256)
-                .filter(|&k| hull.within(&b.x[k], 0.5 * size[k].norm() + slack))
-                .map(|k| k as u32)
-                .collect();
-            if self.hull_near.is_empty() {
-                // None near: remember that with an entry past the end.
-                self.hull_near.push(u32::MAX);
-            }
+            self.hull_near = Some(
+                (0..b.len())
+                    .into_par_iter()
+                    .with_min_len(256)
+                    .filter(|&k| hull.within(&b.x[k], 0.5 * size[k].norm() + slack))
+                    .map(|k| k as u32)
+                    .collect(),
+            );
         }
         let mut near: Vec<u32> = self
             .hull_near
             .iter()
+            .flatten()
             .map(|&k| k as usize)
-            .filter(|&k| k < b.len() && self.active[k])
+            .filter(|&k| self.active[k])
             .flat_map(|k| (self.body_spheres[k]..self.body_spheres[k + 1]).map(|i| i as u32))
             .collect();
         if !self.hull_touched.is_empty() {
@@ -1210,12 +1210,7 @@ impl FloeSim {
             }
         }
         let b = &self.bodies;
-        let mut on_hull: Vec<u32> = self
-            .hull_touched
-            .iter()
-            .map(|&i| self.sphere_body[i as usize])
-            .collect();
-        on_hull.dedup();
+        let on_hull = self.floes_on_hull();
         let touching_hull = |k: usize| on_hull.binary_search(&(k as u32)).is_ok();
         let mut falling_asleep = Vec::new();
         for k in 0..b.len() {

@@ -87,14 +87,17 @@ impl SphereSet {
 pub fn walls_within_reach(s: &SphereSet, walls: &[Wall], skin: Real) -> Vec<u8> {
     s.x.par_iter()
         .zip(s.radius.par_iter())
-        .map(|(x, r)| {
-            walls
-                .iter()
-                .enumerate()
-                .filter(|(_, w)| w.distance(x) < r + skin)
-                .fold(0u8, |m, (k, _)| m | (1 << k))
-        })
+        .map(|(x, r)| walls_within(walls, x, r + skin))
         .collect()
+}
+
+/// The walls closer than `reach` to `x`, as a bit mask (bit k for wall k).
+pub fn walls_within(walls: &[Wall], x: &Vector3, reach: Real) -> u8 {
+    walls
+        .iter()
+        .enumerate()
+        .filter(|(_, w)| w.distance(x) < reach)
+        .fold(0u8, |m, (k, _)| m | (1 << k))
 }
 
 /// Contact materials and walls of a sphere system.

@@ -125,14 +125,15 @@ model = "{flow}"
     )
 }
 
-/// Runs `scripts/validate_mesh.py` (meshio) on `paths`: every surface must be watertight,
-/// oriented and outward.
+/// Runs `scripts/validate_mesh.py` (meshio) on `paths` with `--json`: every surface must be
+/// watertight, oriented and outward. Returns its report on each file.
 #[allow(dead_code)]
-pub fn assert_meshes_valid(paths: &[&std::path::Path]) {
+pub fn assert_meshes_valid(paths: &[&std::path::Path]) -> Vec<serde_json::Value> {
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate_mesh.py");
     let out = std::process::Command::new("python3")
         .arg(&script)
         .args(paths)
+        .arg("--json")
         .output()
         .expect("python3 runs");
     assert!(
@@ -141,4 +142,8 @@ pub fn assert_meshes_valid(paths: &[&std::path::Path]) {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|line| serde_json::from_str(line).expect("the script's JSON report"))
+        .collect()
 }
