@@ -110,6 +110,7 @@ struct SpeedSummary {
     ice_mass_kg: (f64, f64),
     channel: Option<ChannelReport>,
     floe_steps: (u64, u64),
+    neighbour_builds: usize,
     coast_violations: usize,
     stage_seconds: StageSeconds,
 }
@@ -329,6 +330,7 @@ pub fn run(args: Args) -> Result<()> {
                     ice_mass_kg: r.ice_mass_kg,
                     channel: r.channel,
                     floe_steps: r.floe_steps,
+                    neighbour_builds: r.neighbour_builds,
                     coast_violations: r.coast_violations,
                     stage_seconds: r.stage_seconds,
                 });

@@ -100,45 +100,68 @@ impl BodySet {
     }
 }
 
-/// Half a kick: v += f/m dt_half, L += t dt_half (only the `awake` bodies, if given).
-pub fn kick(b: &mut BodySet, dt_half: Real, awake: Option<&[bool]>) {
+/// Half a kick: v += f/m dt_half, L += t dt_half (only the bodies `only`, if given).
+pub fn kick(b: &mut BodySet, dt_half: Real, only: Option<&[u32]>) {
     let (f, t, mass) = (&b.f, &b.t, &b.mass);
-    b.v.par_chunks_mut(CHUNK)
-        .zip(b.l.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(c, (v, l))| {
-            for k in 0..v.len() {
-                let i = c * CHUNK + k;
-                if awake.is_some_and(|a| !a[i]) {
-                    continue;
-                }
-                v[k] += f[i] * (dt_half / mass[i]);
-                l[k] += t[i] * dt_half;
+    match only {
+        None => {
+            b.v.par_chunks_mut(CHUNK)
+                .zip(b.l.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, (v, l))| {
+                    for k in 0..v.len() {
+                        let i = c * CHUNK + k;
+                        v[k] += f[i] * (dt_half / mass[i]);
+                        l[k] += t[i] * dt_half;
+                    }
+                })
+        }
+        Some(list) => {
+            // A few flops a body: not worth a thread.
+            for &i in list {
+                let i = i as usize;
+                b.v[i] += f[i] * (dt_half / mass[i]);
+                b.l[i] += t[i] * dt_half;
             }
-        });
+        }
+    }
 }
 
 /// The free flight of a step: translation at constant velocity and torque-free rotation by
 /// the symmetric principal-axis splitting; updates the world angular velocity (only the
-/// `awake` bodies, if given).
-pub fn drift(b: &mut BodySet, dt: Real, awake: Option<&[bool]>) {
+/// bodies `only`, ascending, if given).
+pub fn drift(b: &mut BodySet, dt: Real, only: Option<&[u32]>) {
     let (v, l, inertia) = (&b.v, &b.l, &b.inertia);
-    b.x.par_chunks_mut(CHUNK)
-        .zip(b.q.par_chunks_mut(CHUNK))
-        .zip(b.w.par_chunks_mut(CHUNK))
-        .enumerate()
-        .for_each(|(c, ((x, q), w))| {
-            for k in 0..x.len() {
-                let i = c * CHUNK + k;
-                if awake.is_some_and(|a| !a[i]) {
-                    continue;
-                }
-                x[k] += v[i] * dt;
-                let (q_new, w_new) = free_rotation(q[k], l[i], inertia[i], dt);
-                q[k] = q_new;
-                w[k] = w_new;
+    match only {
+        None => {
+            b.x.par_chunks_mut(CHUNK)
+                .zip(b.q.par_chunks_mut(CHUNK))
+                .zip(b.w.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(|(c, ((x, q), w))| {
+                    for k in 0..x.len() {
+                        let i = c * CHUNK + k;
+                        x[k] += v[i] * dt;
+                        let (q_new, w_new) = free_rotation(q[k], l[i], inertia[i], dt);
+                        q[k] = q_new;
+                        w[k] = w_new;
+                    }
+                })
+        }
+        Some(list) => {
+            let turned: Vec<(Rotation, Vector3)> = list
+                .par_iter()
+                .with_min_len(64)
+                .map(|&i| free_rotation(b.q[i as usize], l[i as usize], inertia[i as usize], dt))
+                .collect();
+            for (&i, (q, w)) in list.iter().zip(turned) {
+                let i = i as usize;
+                b.x[i] += v[i] * dt;
+                b.q[i] = q;
+                b.w[i] = w;
             }
-        });
+        }
+    }
 }
 
 /// Torque-free rotation of a body with world angular momentum `l` and principal moments

@@ -89,9 +89,10 @@ pub fn choose_coasting(
     let mut order: Vec<u32> = (0..n as u32).collect();
     order.sort_by_key(|&i| key(&floes[i as usize]));
     let keys: Vec<(i64, i64)> = order.iter().map(|&i| key(&floes[i as usize])).collect();
-    let mut pairs = Vec::new();
-    for (a, &i) in order.iter().enumerate() {
-        let (cx, cy) = keys[a];
+    // Calls `visit(j, d)` for every floe j near floe i (centres d apart, closer than both
+    // reaches and the largest closing distance).
+    let near = |i: usize, visit: &mut dyn FnMut(usize, Real)| {
+        let (cx, cy) = key(&floes[i]);
         for dx in -1..=1 {
             let target = (cx + dx, cy - 1);
             let start = keys.partition_point(|k| *k < target);
@@ -100,29 +101,51 @@ pub fn choose_coasting(
                 if k.0 != cx + dx || k.1 > cy + 1 {
                     break;
                 }
-                let j = order[b];
-                if j <= i {
+                let j = order[b] as usize;
+                if j == i {
                     continue;
                 }
-                let (i, j) = (i as usize, j as usize);
-                let (fi, fj) = (&floes[i], &floes[j]);
-                let d = (fi.x - fj.x).norm();
+                let d = (floes[i].x - floes[j].x).norm();
                 if d < reach[i] + reach[j] + closing_max {
-                    let gap = if level[i] && level[j] {
-                        separation(&rects[i], &rects[j]) - TILT_ALLOWANCE * (fi.size.z + fj.size.z)
-                    } else {
-                        d - reach[i] - reach[j]
-                    };
-                    pairs.push((i, j, gap));
+                    visit(j, d);
                 }
             }
         }
+    };
+    // The pairs with a floe that may coast (the others cannot change the choice), each once.
+    let mut pairs = Vec::new();
+    for i in (0..n).filter(|&i| coast[i]) {
+        near(i, &mut |j, d| {
+            if coast[j] && j < i {
+                return;
+            }
+            let (fi, fj) = (&floes[i], &floes[j]);
+            let gap = if level[i] && level[j] {
+                separation(&rects[i], &rects[j]) - TILT_ALLOWANCE * (fi.size.z + fj.size.z)
+            } else {
+                d - reach[i] - reach[j]
+            };
+            pairs.push((i, j, gap));
+        });
     }
-    // The fastest speed around each floe.
+    // The fastest speed around each floe that matters: those that may coast (all their
+    // neighbours are in `pairs`) and their neighbours that may not (looked at afresh).
     let mut around: Vec<Real> = floes.iter().map(|f| f.speed_mps).collect();
+    let mut ring = Vec::new();
     for &(i, j, _) in &pairs {
         around[i] = around[i].max(floes[j].speed_mps);
-        around[j] = around[j].max(floes[i].speed_mps);
+        if coast[j] {
+            around[j] = around[j].max(floes[i].speed_mps);
+        } else {
+            ring.push(j);
+        }
+    }
+    ring.sort_unstable();
+    ring.dedup();
+    for k in ring {
+        let mut fastest = floes[k].speed_mps;
+        near(k, &mut |j, _| fastest = fastest.max(floes[j].speed_mps));
+        around[k] = fastest;
     }
     let speed = |k: usize, coast: &[bool]| {
         if coast[k] {

@@ -11,6 +11,7 @@
 //!    (fluid) forces;
 //! 6. second half kick, then the NaN and runaway checks.
 
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
@@ -22,10 +23,11 @@ use super::counters::{Stage, StageSeconds};
 use super::hull_contact::{MeshCollider, MeshForces, add_mesh_forces};
 use super::neighbours::NeighbourList;
 use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateHistory, plate_plate};
+use super::slices::disjoint_mut;
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS, SNAPSHOT_EVERY};
 use super::spheres::{
-    ContactShares, ForceOptions, ForceStats, SleepMask, SphereInteractions, SphereSet,
-    compute_forces, walls_within, walls_within_reach,
+    ClumpContacts, ContactShares, ForceOptions, ForceStats, SleepMask, SphereInteractions,
+    SphereSet, compute_forces, walls_within, walls_within_reach,
 };
 use super::timestep::{
     StepLimits, floe_contact_mass, hertz_contact_time, linear_contact_time, rayleigh_time,
@@ -118,6 +120,8 @@ struct PlateState {
     near_walls: Vec<u8>,
     /// Per floe: a sleeping floe touched by an awake one.
     woken: Vec<AtomicBool>,
+    /// Whether any `woken` flag is set.
+    any_woken: AtomicBool,
     /// Per floe: its core and the bounding box of its rounded plate, kept from the step in
     /// which it last moved (a sleeping floe's does not change).
     shapes: Vec<(Plate, Vector3, Vector3)>,
@@ -192,6 +196,17 @@ pub struct FloeSim {
     coasting: Vec<bool>,
     /// Per floe: awake and not coasting (what the DEM steps work on).
     active: Vec<bool>,
+    /// The active floes, ascending (the floes each step loops over).
+    active_list: Vec<u32>,
+    /// Floes awake, and of those coasting.
+    awake_n: usize,
+    coasting_n: usize,
+    /// A floe woke since the last neighbour-list build (which built rows for the awake
+    /// floes only): the list is rebuilt at the next step.
+    list_stale: bool,
+    /// Per floe: its contacts with other floes and the walls in the last step (see
+    /// [`ContactShares`]; only the active floes' are current).
+    contacts: Vec<ClumpContacts>,
     /// Per floe: in any contact in the last step.
     in_contact: Vec<bool>,
     /// Steps since the coasting set was chosen.
@@ -201,8 +216,8 @@ pub struct FloeSim {
     pub coast_violations: usize,
     /// Sum over steps of the coasting floes.
     pub coasting_body_steps: u64,
-    /// Per floe: moved by a catch-up since the last neighbour-list check.
-    moved_since_check: Vec<bool>,
+    /// Floes moved by a catch-up since the last neighbour-list check, ascending.
+    moved_since_check: Vec<u32>,
 }
 
 /// Everything of a [`FloeSim`] that changes as it steps (what its construction from the
@@ -246,7 +261,8 @@ pub struct FloeSimState {
     coast_steps: usize,
     coast_violations: usize,
     coasting_body_steps: u64,
-    moved_since_check: Vec<bool>,
+    moved_since_check: Vec<u32>,
+    list_stale: bool,
 }
 
 /// Floe `k`'s core plate and the bounding box of its rounded plate.
@@ -266,12 +282,13 @@ fn plate_shape(b: &BodySet, size: &[Vector3], k: usize) -> (Plate, Vector3, Vect
     (p, lo - r, hi + r)
 }
 
-/// The active mask from the fields it is made of (so that it can be borrowed beside others).
-fn active_of<'a>(
+/// The active mask or list from the fields it is made of (so that it can be borrowed beside
+/// others): `None` when every floe is active (neither sleeping nor coasting is on).
+fn active_of<'a, T>(
     sleep: &Option<SleepRule>,
     coast: &Option<Real>,
-    active: &'a [bool],
-) -> Option<&'a [bool]> {
+    active: &'a [T],
+) -> Option<&'a [T]> {
     (sleep.is_some() || coast.is_some()).then_some(active)
 }
 
@@ -420,6 +437,11 @@ impl FloeSimBuilder {
             coast_margin_m: None,
             coasting: Vec::new(),
             active: Vec::new(),
+            active_list: Vec::new(),
+            awake_n: 0,
+            coasting_n: 0,
+            list_stale: false,
+            contacts: Vec::new(),
             in_contact: Vec::new(),
             coast_steps: 0,
             coast_violations: 0,
@@ -438,6 +460,7 @@ impl FloeSimBuilder {
                 wall_history: vec![[[Vector3::zeros(); 4]; MAX_WALLS]; nb],
                 near_walls: Vec::new(),
                 woken: (0..nb).map(|_| AtomicBool::new(false)).collect(),
+                any_woken: AtomicBool::new(false),
                 shapes: Vec::new(),
             });
         }
@@ -450,9 +473,11 @@ impl FloeSimBuilder {
         }
         sim.awake = vec![true; nb];
         sim.active = vec![true; nb];
+        sim.active_list = (0..nb as u32).collect();
+        sim.awake_n = nb;
         sim.coasting = vec![false; nb];
+        sim.contacts = vec![Default::default(); nb];
         sim.in_contact = vec![false; nb];
-        sim.moved_since_check = vec![false; nb];
         sim.calm_time = vec![0.0; nb];
         sim.held = vec![(Vector3::zeros(), Vector3::zeros()); nb];
         sim.held_stale = vec![true; nb];
@@ -520,6 +545,7 @@ impl FloeSim {
             return false;
         }
         self.awake[k] = true;
+        self.list_stale = true;
         self.calm_time[k] = 0.0;
         self.held_stale[k] = true;
         true
@@ -527,7 +553,7 @@ impl FloeSim {
 
     /// Number of floes awake.
     pub fn awake_count(&self) -> usize {
-        self.awake.iter().filter(|&&a| a).count()
+        self.awake_n
     }
 
     /// The floes the DEM steps work on (awake and not coasting), if any are left out.
@@ -535,29 +561,72 @@ impl FloeSim {
         active_of(&self.sleep, &self.coast_margin_m, &self.active)
     }
 
-    /// Number of floes coasting.
-    pub fn coasting_count(&self) -> usize {
-        self.coasting.iter().filter(|&&c| c).count()
+    /// Neighbour-list builds so far.
+    pub fn neighbour_builds(&self) -> usize {
+        self.plates
+            .as_ref()
+            .map_or(self.list.builds, |p| p.list.builds)
     }
 
+    /// Number of floes coasting.
+    pub fn coasting_count(&self) -> usize {
+        self.coasting_n
+    }
+
+    /// Brings the active flags, the active list, the counts and the spheres' mask up to date
+    /// after floes woke, fell asleep or started or stopped coasting.
     fn refresh_mask(&mut self) {
+        let mut changed = Vec::new();
+        self.active_list.clear();
+        (self.awake_n, self.coasting_n) = (0, 0);
         for k in 0..self.active.len() {
-            self.active[k] = self.awake[k] && !self.coasting[k];
+            let active = self.awake[k] && !self.coasting[k];
+            self.awake_n += self.awake[k] as usize;
+            self.coasting_n += self.coasting[k] as usize;
+            if active {
+                self.active_list.push(k as u32);
+            }
+            if active != self.active[k] {
+                changed.push(k);
+            }
+            self.active[k] = active;
         }
         if self.active_mask().is_none() || self.plates.is_some() {
             // Rounded plates wake each other through their own flags.
             self.mask = None;
             return;
         }
-        let mask = self.mask.get_or_insert_with(|| SleepMask {
-            active: vec![true; self.sphere_body.len()],
-            woken: (0..self.sphere_body.len())
-                .map(|_| AtomicBool::new(false))
-                .collect(),
-        });
-        for (active, &b) in mask.active.iter_mut().zip(&self.sphere_body) {
-            *active = self.active[b as usize];
+        let Some(mask) = &mut self.mask else {
+            self.mask = Some(SleepMask {
+                active: self
+                    .sphere_body
+                    .iter()
+                    .map(|&b| self.active[b as usize])
+                    .collect(),
+                woken: (0..self.sphere_body.len())
+                    .map(|_| AtomicBool::new(false))
+                    .collect(),
+                any_woken: AtomicBool::new(false),
+            });
+            return;
+        };
+        for k in changed {
+            mask.active[self.body_spheres[k]..self.body_spheres[k + 1]].fill(self.active[k]);
         }
+    }
+
+    /// The sphere ranges of the floes in `list`.
+    fn sphere_ranges(&self, list: &[u32]) -> Vec<Range<usize>> {
+        list.iter()
+            .map(|&k| self.body_spheres[k as usize]..self.body_spheres[k as usize + 1])
+            .collect()
+    }
+
+    /// The floes awake (active or coasting), ascending.
+    fn awake_list(&self) -> Vec<u32> {
+        (0..self.awake.len() as u32)
+            .filter(|&k| self.awake[k as usize])
+            .collect()
     }
 
     fn update_spheres(&mut self) {
@@ -568,39 +637,44 @@ impl FloeSim {
         }
         let b = &self.bodies;
         let sphere_offset = &self.sphere_offset;
-        let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
+        let ranges = self.sphere_ranges(&self.active_list);
         let s = &mut self.spheres;
         // Each active floe's spheres, as disjoint slices.
-        let mut parts = Vec::with_capacity(b.len());
-        let (mut x, mut v, mut w, mut m) =
-            (&mut s.x[..], &mut s.v[..], &mut s.w[..], &mut s.mass[..]);
-        for k in 0..b.len() {
-            let n = self.body_spheres[k + 1] - self.body_spheres[k];
-            let (xk, xr) = x.split_at_mut(n);
-            let (vk, vr) = v.split_at_mut(n);
-            let (wk, wr) = w.split_at_mut(n);
-            let (mk, mr) = m.split_at_mut(n);
-            (x, v, w, m) = (xr, vr, wr, mr);
-            if awake.is_none_or(|a| a[k]) {
-                parts.push((k, xk, vk, wk, mk));
-            }
-        }
-        let body_spheres = &self.body_spheres;
-        parts.into_par_iter().for_each(|(k, xk, vk, wk, mk)| {
-            let offsets = &sphere_offset[body_spheres[k]..body_spheres[k + 1]];
-            for (i, o) in offsets.iter().enumerate() {
-                let arm = b.q[k] * o;
-                xk[i] = b.x[k] + arm;
-                vk[i] = b.v[k] + b.w[k].cross(&arm);
-                wk[i] = b.w[k];
-                mk[i] = b.mass[k];
-            }
-        });
+        let parts: Vec<_> = self
+            .active_list
+            .iter()
+            .zip(&ranges)
+            .zip(disjoint_mut(&mut s.x, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut s.v, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut s.w, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut s.mass, ranges.iter().cloned()))
+            .map(|(((((&k, r), xk), vk), wk), mk)| (k as usize, r, xk, vk, wk, mk))
+            .collect();
+        parts
+            .into_par_iter()
+            .with_min_len(16)
+            .for_each(|(k, r, xk, vk, wk, mk)| {
+                for (i, o) in sphere_offset[r.clone()].iter().enumerate() {
+                    let arm = b.q[k] * o;
+                    xk[i] = b.x[k] + arm;
+                    vk[i] = b.v[k] + b.w[k].cross(&arm);
+                    wk[i] = b.w[k];
+                    mk[i] = b.mass[k];
+                }
+            });
     }
 
+    /// Rebuilds the neighbour list: with sleeping on, the rows of the awake floes only (a
+    /// sleeping floe takes no part in a step until it is woken, which marks the list stale).
     fn rebuild(&mut self) {
+        let awake = self.sleep.is_some().then(|| self.awake_list());
+        self.list_stale = false;
         if let Some(p) = &mut self.plates {
-            p.list.rebuild(&self.bodies.x, &p.reach, |_, _| false);
+            let rows: Option<Vec<Range<usize>>> = awake
+                .as_ref()
+                .map(|a| a.iter().map(|&k| k as usize..k as usize + 1).collect());
+            p.list
+                .rebuild_rows(&self.bodies.x, &p.reach, |_, _| false, rows.as_deref());
             let walls = &self.interactions.walls;
             let skin = p.list.skin;
             p.near_walls = self
@@ -612,13 +686,27 @@ impl FloeSim {
                 .collect();
             return;
         }
+        let rows = awake.map(|a| self.sphere_ranges(&a));
         let sphere_body = &self.sphere_body;
-        self.list
-            .rebuild(&self.spheres.x, &self.spheres.radius, |i, j| {
-                sphere_body[i] == sphere_body[j]
-            });
-        self.near_walls =
-            walls_within_reach(&self.spheres, &self.interactions.walls, self.list.skin);
+        self.list.rebuild_rows(
+            &self.spheres.x,
+            &self.spheres.radius,
+            |i, j| sphere_body[i] == sphere_body[j],
+            rows.as_deref(),
+        );
+        let (walls, reach) = (&self.interactions.walls, self.list.skin);
+        match rows {
+            // Only the awake spheres' (the others' are read after they wake, and a rebuild).
+            Some(rows) if self.near_walls.len() == self.spheres.len() => {
+                let s = &self.spheres;
+                for r in rows {
+                    for i in r {
+                        self.near_walls[i] = walls_within(walls, &s.x[i], s.radius[i] + reach);
+                    }
+                }
+            }
+            _ => self.near_walls = walls_within_reach(&self.spheres, walls, reach),
+        }
     }
 
     /// Steps 4 and 5: contact forces on the spheres, summed per body with gravity and the
@@ -629,8 +717,11 @@ impl FloeSim {
             self.stats = stats;
             Some(forces)
         } else {
-            let (shares, touching) = self.contact_shares();
-            self.in_contact = touching;
+            self.count_contacts();
+            let ranges = self
+                .active_mask()
+                .is_some()
+                .then(|| self.sphere_ranges(&self.active_list));
             self.stats = compute_forces(
                 &mut self.spheres,
                 &mut self.list,
@@ -640,7 +731,11 @@ impl FloeSim {
                 dt,
                 ForceOptions {
                     sleeping: self.mask.as_ref(),
-                    shares: Some(&shares),
+                    shares: Some(ContactShares {
+                        sphere_body: &self.sphere_body,
+                        per_body: &self.contacts,
+                    }),
+                    ranges: ranges.as_deref(),
                 },
             );
             None
@@ -681,26 +776,32 @@ impl FloeSim {
         let s = &self.spheres;
         let (body_spheres, gravity, time) = (&self.body_spheres, self.gravity, self.time);
         let bodies = &self.bodies;
-        let awake = self.active_mask();
         // The external forces are evaluated every `external_every` steps (and for floes just
         // woken), and held in between.
         let evaluate = self.steps.is_multiple_of(self.external_every.max(1));
         let held = &self.held;
         let stale = &self.held_stale;
         let coasting = &self.coasting;
-        // Per awake floe: total force and torque, and the external part if evaluated afresh.
+        // Per floe stepped: total force and torque, and the external part if evaluated
+        // afresh. At an evaluation the coasting floes get their force for the next interval.
+        let which: Vec<u32> = if evaluate && self.coasting_n > 0 {
+            (0..bodies.len() as u32)
+                .filter(|&k| self.active[k as usize] || coasting[k as usize])
+                .collect()
+        } else {
+            self.active_list.clone()
+        };
         type Sum = (Vector3, Vector3, Option<(Vector3, Vector3)>);
-        let sums: Vec<Option<Sum>> = (0..bodies.len())
-            .into_par_iter()
-            .map(|k| {
-                if coasting[k] && (evaluate || stale[k]) {
+        let sums: Vec<Sum> = which
+            .par_iter()
+            .with_min_len(16)
+            .map(|&k| {
+                let k = k as usize;
+                if coasting[k] {
                     // Its force over the interval: gravity and the fluid, no contact.
                     let (mut f, mut t) = (Vector3::zeros(), Vector3::zeros());
                     external.add(bodies, k, time, &mut f, &mut t);
-                    return Some((f + gravity * bodies.mass[k], t, Some((f, t))));
-                }
-                if awake.is_some_and(|a| !a[k]) {
-                    return None;
+                    return (f + gravity * bodies.mass[k], t, Some((f, t)));
                 }
                 let (mut force, torque) = match &plate_forces {
                     Some(pf) => pf[k],
@@ -720,11 +821,11 @@ impl FloeSim {
                     (f, t)
                 });
                 let (fe, te) = fresh.unwrap_or(held[k]);
-                Some((force + fe, torque + te, fresh))
+                (force + fe, torque + te, fresh)
             })
             .collect();
-        for (k, sum) in sums.into_iter().enumerate() {
-            let Some((f, t, fresh)) = sum else { continue };
+        for (&k, (f, t, fresh)) in which.iter().zip(sums) {
+            let k = k as usize;
             self.bodies.f[k] = f;
             self.bodies.t[k] = t;
             if let Some(ft) = fresh {
@@ -765,9 +866,9 @@ impl FloeSim {
             b.v[k] += a * (0.5 * dt);
             b.l[k] += b.t[k] * (0.5 * dt);
         }
+        // Active again once the masks are refreshed (the caller's part).
         self.coasting[k] = false;
-        self.active[k] = self.awake[k];
-        self.moved_since_check[k] = true;
+        self.moved_since_check.push(k as u32);
         // Its spheres and plate where it now is.
         let spheres: Vec<u32> =
             (self.body_spheres[k] as u32..self.body_spheres[k + 1] as u32).collect();
@@ -820,8 +921,11 @@ impl FloeSim {
                 let reach = 0.5 * self.size[k].norm();
                 let speed = b.v[k].norm() + spin(k) + (b.f[k] / b.mass[k]).norm() * tau;
                 let closing = (speed + v_cap) * tau + margin;
+                // A sleeping floe is farther from the hull than the margin that wakes one.
+                let may_reach =
+                    self.awake[k] || self.sleep.is_none_or(|r| closing >= r.hull_margin_m);
                 let near_hull = on_hull.binary_search(&(k as u32)).is_ok()
-                    || hull.is_some_and(|h| h.within(&b.x[k], reach + closing));
+                    || may_reach && hull.is_some_and(|h| h.within(&b.x[k], reach + closing));
                 let eligible = self.awake[k]
                     && !self.in_contact[k]
                     && !near_hull
@@ -882,10 +986,11 @@ impl FloeSim {
         Some(near)
     }
 
-    /// How many sphere contacts each pair of floes shares, and how many spheres of each floe
-    /// touch each wall (see [`ContactShares`]), and which floes touch anything. Both counts are the same seen from either
-    /// body, so the pair forces stay exactly opposite.
-    fn contact_shares(&self) -> (ContactShares, Vec<bool>) {
+    /// Counts, for each active floe, the sphere contacts it shares with each other floe and
+    /// its spheres touching each wall (see [`ContactShares`]), and whether it touches
+    /// anything. Both counts of a pair are the same seen from either floe, so the pair
+    /// forces stay exactly opposite.
+    fn count_contacts(&mut self) {
         let s = &self.spheres;
         let (offsets, index) = (&self.list.offsets, &self.list.index);
         let (sphere_body, body_spheres) = (&self.sphere_body, &self.body_spheres);
@@ -895,17 +1000,14 @@ impl FloeSim {
             let reach = s.radius[i] + s.radius[j];
             (s.x[i] - s.x[j]).norm_squared() < reach * reach
         };
-        type Counts = (Vec<(u32, u16)>, [u16; MAX_WALLS]);
-        let awake = self.active_mask();
-        let per_body: Vec<Counts> = (0..self.bodies.len())
-            .into_par_iter()
-            .map(|a| {
+        let counted: Vec<ClumpContacts> = self
+            .active_list
+            .par_iter()
+            .with_min_len(16)
+            .map(|&a| {
+                let a = a as usize;
                 let mut pairs: Vec<(u32, u16)> = Vec::new();
                 let mut on_walls = [0u16; MAX_WALLS];
-                if awake.is_some_and(|w| !w[a]) {
-                    // A sleeping floe's spheres take no part in the step.
-                    return (pairs, on_walls);
-                }
                 for i in body_spheres[a]..body_spheres[a + 1] {
                     for &j in &index[offsets[i]..offsets[i + 1]] {
                         if touching(i, j as usize) {
@@ -928,37 +1030,11 @@ impl FloeSim {
                 (pairs, on_walls)
             })
             .collect();
-        let per_body = &per_body;
-        // Each sphere's row of shares; an inactive sphere's is not read, so it stays 1.
-        let mut slot = vec![1u16; index.len()];
-        let mut rows: Vec<(usize, &mut [u16])> = Vec::with_capacity(self.bodies.len());
-        let mut rest = &mut slot[..];
-        for a in 0..self.bodies.len() {
-            let (lo, hi) = (offsets[body_spheres[a]], offsets[body_spheres[a + 1]]);
-            let (row, tail) = rest.split_at_mut(hi - lo);
-            rest = tail;
-            if awake.is_none_or(|w| w[a]) && !per_body[a].0.is_empty() {
-                rows.push((a, row));
-            }
+        for (&a, c) in self.active_list.iter().zip(counted) {
+            let a = a as usize;
+            self.in_contact[a] = !c.0.is_empty() || c.1.iter().any(|&n| n > 0);
+            self.contacts[a] = c;
         }
-        rows.into_par_iter().for_each(|(a, row)| {
-            let base = offsets[body_spheres[a]];
-            for (n, j) in index[base..offsets[body_spheres[a + 1]]].iter().enumerate() {
-                let b = sphere_body[*j as usize];
-                if let Some(p) = per_body[a].0.iter().find(|p| p.0 == b) {
-                    row[n] = p.1.max(1);
-                }
-            }
-        });
-        let wall = sphere_body
-            .par_iter()
-            .map(|&a| per_body[a as usize].1.map(|n| n.max(1)))
-            .collect();
-        let touching = per_body
-            .iter()
-            .map(|(pairs, on_walls)| !pairs.is_empty() || on_walls.iter().any(|&n| n > 0))
-            .collect();
-        (ContactShares { slot, wall }, touching)
     }
 
     /// Contact forces and torques (about the centre) of the rounded plates on each floe: plate
@@ -975,11 +1051,15 @@ impl FloeSim {
         if p.shapes.len() != b.len() {
             p.shapes = (0..b.len()).into_par_iter().map(shape).collect();
         } else {
-            p.shapes
-                .par_iter_mut()
-                .enumerate()
-                .filter(|(k, _)| awake.is_none_or(|a| a[*k]))
-                .for_each(|(k, s)| *s = shape(k));
+            let moved: Vec<_> = self
+                .active_list
+                .par_iter()
+                .with_min_len(64)
+                .map(|&k| shape(k as usize))
+                .collect();
+            for (&k, shape) in self.active_list.iter().zip(moved) {
+                p.shapes[k as usize] = shape;
+            }
         }
         let plates = &p.shapes;
         let plate = |k: usize| plates[k].0;
@@ -988,25 +1068,30 @@ impl FloeSim {
             (0..3).all(|d| a.1[d] <= b.2[d] && b.1[d] <= a.2[d])
         };
         let (offsets, index) = (&p.list.offsets, &p.list.index);
-        let woken = &p.woken;
+        let (woken, any_woken) = (&p.woken, &p.any_woken);
         let near_walls = &p.near_walls;
-        // Split the histories into per-floe rows.
-        let mut rows: Vec<&mut [PlateHistory]> = Vec::with_capacity(b.len());
-        let mut rest = &mut p.list.history[..];
-        for k in 0..b.len() {
-            let (row, tail) = rest.split_at_mut(offsets[k + 1] - offsets[k]);
-            rows.push(row);
-            rest = tail;
-        }
-        let per_floe: Vec<((Vector3, Vector3), ForceStats, bool)> = rows
+        // The active floes' history rows.
+        let active = &self.active_list;
+        let rows = disjoint_mut(
+            &mut p.list.history,
+            active
+                .iter()
+                .map(|&k| offsets[k as usize]..offsets[k as usize + 1]),
+        );
+        let wall_rows = disjoint_mut(
+            &mut p.wall_history,
+            active.iter().map(|&k| k as usize..k as usize + 1),
+        );
+        let per_floe: Vec<((Vector3, Vector3), ForceStats, bool)> = active
+            .iter()
+            .zip(rows)
+            .zip(wall_rows)
+            .collect::<Vec<_>>()
             .into_par_iter()
-            .zip(p.wall_history.par_iter_mut())
-            .enumerate()
-            .map(|(i, (row, wall_hist))| {
+            .with_min_len(8)
+            .map(|((&i, row), wall_hist)| {
+                let (i, wall_hist) = (i as usize, &mut wall_hist[0]);
                 let mut stats = ForceStats::default();
-                if awake.is_some_and(|a| !a[i]) {
-                    return ((Vector3::zeros(), Vector3::zeros()), stats, false);
-                }
                 let mut touching = false;
                 let pi = plate(i);
                 let r = 0.5 * size[i].z;
@@ -1028,6 +1113,7 @@ impl FloeSim {
                     touching = true;
                     if awake.is_some_and(|a| !a[j]) {
                         woken[j].store(true, Ordering::Relaxed);
+                        any_woken.store(true, Ordering::Relaxed);
                     }
                     let mj = b.mass[j];
                     let mut kept = [(0u8, Vector3::zeros()); MAX_PLATE_CONTACTS];
@@ -1091,18 +1177,15 @@ impl FloeSim {
             })
             .collect();
         let mut stats = ForceStats::default();
-        let in_contact = &mut self.in_contact;
-        let forces = per_floe
-            .into_iter()
-            .enumerate()
-            .map(|(k, (f, s, touching))| {
-                in_contact[k] = touching;
-                stats.sphere_contacts += s.sphere_contacts;
-                stats.wall_contacts += s.wall_contacts;
-                stats.max_overlap_m = stats.max_overlap_m.max(s.max_overlap_m);
-                f
-            })
-            .collect();
+        let mut forces = vec![(Vector3::zeros(), Vector3::zeros()); b.len()];
+        for (&k, (f, s, touching)) in self.active_list.iter().zip(per_floe) {
+            let k = k as usize;
+            self.in_contact[k] = touching;
+            forces[k] = f;
+            stats.sphere_contacts += s.sphere_contacts;
+            stats.wall_contacts += s.wall_contacts;
+            stats.max_overlap_m = stats.max_overlap_m.max(s.max_overlap_m);
+        }
         (forces, stats)
     }
 
@@ -1111,47 +1194,56 @@ impl FloeSim {
         let dt = self.dt;
         let mut seconds = self.seconds;
         seconds.time(Stage::Integrate, || {
-            let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
-            kick(&mut self.bodies, 0.5 * dt, awake);
-            drift(&mut self.bodies, dt, awake);
+            let only = active_of(&self.sleep, &self.coast_margin_m, &self.active_list);
+            kick(&mut self.bodies, 0.5 * dt, only);
+            drift(&mut self.bodies, dt, only);
             self.update_spheres();
         });
         seconds.time(Stage::BroadPhase, || {
-            let stale = match &self.plates {
-                Some(p) => p.list.needs_rebuild(&self.bodies.x),
-                None if self.active_mask().is_some() => {
-                    // Only the spheres of the floes that moved since the last check: the
-                    // active ones and those just brought back from coasting.
-                    let moved: Vec<std::ops::Range<usize>> = (0..self.bodies.len())
-                        .filter(|&k| self.active[k] || self.moved_since_check[k])
-                        .map(|k| self.body_spheres[k]..self.body_spheres[k + 1])
-                        .collect();
-                    self.list.needs_rebuild_of(&self.spheres.x, &moved)
-                }
-                None => self.list.needs_rebuild(&self.spheres.x),
+            // Only the floes that moved since the last check: the active ones and those just
+            // brought back from coasting.
+            let moved = || -> Vec<u32> {
+                let mut moved = self.active_list.clone();
+                moved.extend_from_slice(&self.moved_since_check);
+                moved.sort_unstable();
+                moved.dedup();
+                moved
             };
+            let stale = self.list_stale
+                || match &self.plates {
+                    Some(p) if self.active_mask().is_some() => {
+                        let moved: Vec<Range<usize>> = moved()
+                            .iter()
+                            .map(|&k| k as usize..k as usize + 1)
+                            .collect();
+                        p.list.needs_rebuild_of(&self.bodies.x, &moved)
+                    }
+                    Some(p) => p.list.needs_rebuild(&self.bodies.x),
+                    None if self.active_mask().is_some() => self
+                        .list
+                        .needs_rebuild_of(&self.spheres.x, &self.sphere_ranges(&moved())),
+                    None => self.list.needs_rebuild(&self.spheres.x),
+                };
             if stale {
                 self.rebuild();
             }
-            if self.coast_margin_m.is_some() {
-                self.moved_since_check.fill(false);
-            }
+            self.moved_since_check.clear();
         });
         self.time += dt;
         seconds.time(Stage::Forces, || self.forces(external, dt));
         seconds.time(Stage::Integrate, || {
-            let awake = active_of(&self.sleep, &self.coast_margin_m, &self.active);
-            kick(&mut self.bodies, 0.5 * dt, awake);
+            let only = active_of(&self.sleep, &self.coast_margin_m, &self.active_list);
+            kick(&mut self.bodies, 0.5 * dt, only);
         });
         self.steps += 1;
         self.coast_steps += 1;
-        self.awake_body_steps += self.awake_count() as u64;
+        self.awake_body_steps += self.awake_n as u64;
         let result = seconds.time(Stage::Checks, || self.check());
         if self.sleep.is_some() {
             seconds.time(Stage::Sleep, || self.update_sleep(external));
         }
         if self.coast_margin_m.is_some() {
-            self.coasting_body_steps += self.coasting_count() as u64;
+            self.coasting_body_steps += self.coasting_n as u64;
             if self.steps.is_multiple_of(self.external_every.max(1)) {
                 seconds.time(Stage::Sleep, || self.choose_coasting());
             }
@@ -1165,7 +1257,9 @@ impl FloeSim {
         let Some(rule) = self.sleep else { return };
         let mut changed = false;
         let mut woken = Vec::new();
-        if let Some(mask) = &self.mask {
+        if let Some(mask) = &self.mask
+            && mask.any_woken.swap(false, Ordering::Relaxed)
+        {
             for (i, flag) in mask.woken.iter().enumerate() {
                 if flag.load(Ordering::Relaxed) {
                     flag.store(false, Ordering::Relaxed);
@@ -1173,7 +1267,9 @@ impl FloeSim {
                 }
             }
         }
-        if let Some(p) = &self.plates {
+        if let Some(p) = &self.plates
+            && p.any_woken.swap(false, Ordering::Relaxed)
+        {
             for (k, flag) in p.woken.iter().enumerate() {
                 if flag.load(Ordering::Relaxed) {
                     flag.store(false, Ordering::Relaxed);
@@ -1181,14 +1277,16 @@ impl FloeSim {
                 }
             }
         }
+        // The floes that start taking part in the steps now.
+        let mut joining = Vec::new();
         for k in woken {
             if self.coasting[k] {
                 // Touched while coasting: the choice's bound failed. Bring it to now.
                 self.catch_up(k);
                 self.coast_violations += 1;
-                changed = true;
-            } else {
-                changed |= self.wake(k);
+                joining.push(k);
+            } else if self.wake(k) {
+                joining.push(k);
             }
         }
         // The flow and the hull's approach wake floes; both change slowly, so they are looked
@@ -1206,18 +1304,24 @@ impl FloeSim {
                 })
                 .collect();
             for k in disturbed {
-                changed |= self.wake(k);
+                if self.wake(k) {
+                    joining.push(k);
+                }
             }
         }
-        let b = &self.bodies;
+        changed |= !joining.is_empty();
         let on_hull = self.floes_on_hull();
         let touching_hull = |k: usize| on_hull.binary_search(&(k as u32)).is_ok();
         let mut falling_asleep = Vec::new();
-        for k in 0..b.len() {
-            if !self.awake[k] || self.coasting[k] {
-                // Coasting floes are looked at when their interval ends.
-                continue;
-            }
+        // The active floes and those joining them (coasting ones are looked at when their
+        // interval ends).
+        let mut looked: Vec<usize> = self.active_list.iter().map(|&k| k as usize).collect();
+        if !joining.is_empty() {
+            looked.extend(joining);
+            looked.sort_unstable();
+            looked.dedup();
+        }
+        for k in looked {
             if self.is_calm(k, &rule) && !touching_hull(k) {
                 self.calm_time[k] += self.dt;
             } else {
@@ -1257,11 +1361,17 @@ impl FloeSim {
     fn check(&mut self) -> Result<(), Blowup> {
         let b = &self.bodies;
         let limit2 = RUNAWAY_SPEED_MPS * RUNAWAY_SPEED_MPS;
-        let bad = (0..b.len()).into_par_iter().find_first(|&i| {
-            !(b.x[i].sum().is_finite()
-                && b.l[i].sum().is_finite()
-                && b.v[i].norm_squared() <= limit2)
-        });
+        // Only the floes that moved can have gone bad.
+        let bad = self
+            .active_list
+            .par_iter()
+            .with_min_len(256)
+            .map(|&i| i as usize)
+            .find_first(|&i| {
+                !(b.x[i].sum().is_finite()
+                    && b.l[i].sum().is_finite()
+                    && b.v[i].norm_squared() <= limit2)
+            });
         let Some(index) = bad else {
             if self.steps.is_multiple_of(SNAPSHOT_EVERY) {
                 self.last_good = Some(FloeSnapshot {
@@ -1396,6 +1506,7 @@ impl FloeSim {
             coast_violations: self.coast_violations,
             coasting_body_steps: self.coasting_body_steps,
             moved_since_check: self.moved_since_check.clone(),
+            list_stale: self.list_stale,
         }
     }
 
@@ -1455,6 +1566,7 @@ impl FloeSim {
         self.coast_violations = state.coast_violations;
         self.coasting_body_steps = state.coasting_body_steps;
         self.moved_since_check = state.moved_since_check;
+        self.list_stale = state.list_stale;
         self.last_good = None;
         self.refresh_mask();
         Ok(())

@@ -10,6 +10,7 @@ pub mod floes;
 pub mod hull_contact;
 pub mod neighbours;
 pub mod plate_contact;
+pub mod slices;
 pub mod sphere_sim;
 pub mod spheres;
 pub mod timestep;

@@ -4,7 +4,11 @@
 //! so between builds no contact can be missed. The tangential history of each contact lives in
 //! the list's slot for that pair and is carried over to the new list at a rebuild.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
+
+use super::slices::disjoint_mut;
 
 use crate::math::{Real, Vector3};
 
@@ -53,7 +57,7 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
 
     /// [`Self::needs_rebuild`] for a list whose other entries have not moved since the last
     /// check: only the ranges `moved` of `x` are looked at.
-    pub fn needs_rebuild_of(&self, x: &[Vector3], moved: &[std::ops::Range<usize>]) -> bool {
+    pub fn needs_rebuild_of(&self, x: &[Vector3], moved: &[Range<usize>]) -> bool {
         if self.built_at.len() != x.len() {
             return true;
         }
@@ -74,119 +78,169 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
         r: &[Real],
         same_body: impl Fn(usize, usize) -> bool + Sync,
     ) {
+        self.rebuild_rows(x, r, same_body, None);
+    }
+
+    /// [`Self::rebuild`] with only the rows of `rows` (sorted, disjoint index ranges) built;
+    /// the other rows are left empty. Their entries still appear in the built rows: a list
+    /// for the moving part of a field at rest elsewhere, whose other entries have not moved
+    /// since their positions were last recorded here (so only the built rows' positions are).
+    pub fn rebuild_rows(
+        &mut self,
+        x: &[Vector3],
+        r: &[Real],
+        same_body: impl Fn(usize, usize) -> bool + Sync,
+        rows: Option<&[Range<usize>]>,
+    ) {
         let n = x.len();
         let r_max = r.iter().cloned().fold(0.0, Real::max);
         let cell = (2.0 * r_max + self.skin).max(1e-12);
+        // The region searched: around the rows built, everything within reach of them.
         let mut lo = Vector3::repeat(Real::INFINITY);
         let mut hi = Vector3::repeat(Real::NEG_INFINITY);
-        for p in x {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
+        let all = std::iter::once(0..n).collect::<Vec<_>>();
+        let built: &[Range<usize>] = rows.unwrap_or(&all);
+        for range in built {
+            for p in &x[range.clone()] {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
         }
-        if n == 0 {
+        if lo.x > hi.x {
             lo = Vector3::zeros();
             hi = Vector3::zeros();
         }
+        if rows.is_some() {
+            lo -= Vector3::repeat(cell);
+            hi += Vector3::repeat(cell);
+        }
         let dims = ((hi - lo) / cell).map(|d| (d.floor() as usize) + 1);
+        let inside = |p: &Vector3| (0..3).all(|d| p[d] >= lo[d] && p[d] <= hi[d]);
         let cell_of = |p: &Vector3| -> [usize; 3] {
             let d = (p - lo) / cell;
             [
-                (d.x as usize).min(dims.x - 1),
-                (d.y as usize).min(dims.y - 1),
-                (d.z as usize).min(dims.z - 1),
+                (d.x.max(0.0) as usize).min(dims.x - 1),
+                (d.y.max(0.0) as usize).min(dims.y - 1),
+                (d.z.max(0.0) as usize).min(dims.z - 1),
             ]
         };
         let flat = |c: [usize; 3]| (c[2] * dims.y + c[1]) * dims.x + c[0];
-        // Counting sort of the spheres by cell.
+        // Counting sort of the spheres in the region by cell.
         let n_cells = dims.x * dims.y * dims.z;
-        let cells: Vec<usize> = x.iter().map(|p| flat(cell_of(p))).collect();
+        let binned: Vec<(u32, usize)> = x
+            .par_iter()
+            .enumerate()
+            .with_min_len(4096)
+            .filter(|(_, p)| rows.is_none() || inside(p))
+            .map(|(i, p)| (i as u32, flat(cell_of(p))))
+            .collect();
         let mut start = vec![0usize; n_cells + 1];
-        for &c in &cells {
+        for &(_, c) in &binned {
             start[c + 1] += 1;
         }
         for c in 0..n_cells {
             start[c + 1] += start[c];
         }
         let mut fill = start.clone();
-        let mut sorted = vec![0u32; n];
-        for (i, &c) in cells.iter().enumerate() {
-            sorted[fill[c]] = i as u32;
+        let mut sorted = vec![0u32; binned.len()];
+        for &(i, c) in &binned {
+            sorted[fill[c]] = i;
             fill[c] += 1;
         }
         let skin = self.skin;
-        let rows: Vec<Vec<u32>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let c = cell_of(&x[i]);
-                let mut row = Vec::new();
-                for dz in -1i64..=1 {
-                    for dy in -1i64..=1 {
-                        for dx in -1i64..=1 {
-                            let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
-                            if q.iter().any(|&v| v < 0)
-                                || q[0] >= dims.x as i64
-                                || q[1] >= dims.y as i64
-                                || q[2] >= dims.z as i64
-                            {
+        let row_of = |i: usize| {
+            let c = cell_of(&x[i]);
+            let mut row = Vec::new();
+            for dz in -1i64..=1 {
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let q = [c[0] as i64 + dx, c[1] as i64 + dy, c[2] as i64 + dz];
+                        if q.iter().any(|&v| v < 0)
+                            || q[0] >= dims.x as i64
+                            || q[1] >= dims.y as i64
+                            || q[2] >= dims.z as i64
+                        {
+                            continue;
+                        }
+                        let f = flat([q[0] as usize, q[1] as usize, q[2] as usize]);
+                        for &j in &sorted[start[f]..start[f + 1]] {
+                            let j = j as usize;
+                            if j == i || same_body(i, j) {
                                 continue;
                             }
-                            let f = flat([q[0] as usize, q[1] as usize, q[2] as usize]);
-                            for &j in &sorted[start[f]..start[f + 1]] {
-                                let j = j as usize;
-                                if j == i || same_body(i, j) {
-                                    continue;
-                                }
-                                let cut = r[i] + r[j] + skin;
-                                if (x[i] - x[j]).norm_squared() < cut * cut {
-                                    row.push(j as u32);
-                                }
+                            let cut = r[i] + r[j] + skin;
+                            if (x[i] - x[j]).norm_squared() < cut * cut {
+                                row.push(j as u32);
                             }
                         }
                     }
                 }
-                row.sort_unstable();
-                row
-            })
+            }
+            row.sort_unstable();
+            row
+        };
+        let built_rows: Vec<Vec<u32>> = built
+            .par_iter()
+            .flat_map_iter(|range| range.clone())
+            .map(row_of)
             .collect();
+        // Row starts: the rows not built are empty.
+        let mut lens = vec![0usize; n];
+        for (i, row) in built.iter().flat_map(|r| r.clone()).zip(&built_rows) {
+            lens[i] = row.len();
+        }
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
-        for row in &rows {
-            offsets.push(offsets.last().copied().unwrap_or(0) + row.len());
+        let mut total = 0;
+        for len in lens {
+            total += len;
+            offsets.push(total);
         }
-        let index: Vec<u32> = rows.into_iter().flatten().collect();
+        let index: Vec<u32> = built_rows.concat();
         // Carry the history over, row by row (both rows sorted: a merge).
         let mut history = vec![H::default(); index.len()];
         if self.offsets.len() == n + 1 {
             let (old_off, old_idx, old_hist) = (&self.offsets, &self.index, &self.history);
-            let mut rows_mut: Vec<&mut [H]> = Vec::with_capacity(n);
-            let mut rest = &mut history[..];
-            for i in 0..n {
-                let (row, tail) = rest.split_at_mut(offsets[i + 1] - offsets[i]);
-                rows_mut.push(row);
-                rest = tail;
-            }
-            rows_mut.into_par_iter().enumerate().for_each(|(i, row)| {
-                let new = &index[offsets[i]..offsets[i + 1]];
-                let (o0, o1) = (old_off[i], old_off[i + 1]);
-                let old = &old_idx[o0..o1];
-                let (mut a, mut b) = (0, 0);
-                while a < new.len() && b < old.len() {
-                    match new[a].cmp(&old[b]) {
-                        std::cmp::Ordering::Less => a += 1,
-                        std::cmp::Ordering::Greater => b += 1,
-                        std::cmp::Ordering::Equal => {
-                            row[a] = old_hist[o0 + b].clone();
-                            a += 1;
-                            b += 1;
+            let rows_mut = disjoint_mut(
+                &mut history,
+                built.iter().map(|r| offsets[r.start]..offsets[r.end]),
+            );
+            built
+                .par_iter()
+                .zip(rows_mut)
+                .with_min_len(16)
+                .for_each(|(range, rows)| {
+                    let base = offsets[range.start];
+                    for i in range.clone() {
+                        let new = &index[offsets[i]..offsets[i + 1]];
+                        let row = &mut rows[offsets[i] - base..offsets[i + 1] - base];
+                        let (o0, o1) = (old_off[i], old_off[i + 1]);
+                        let old = &old_idx[o0..o1];
+                        let (mut a, mut b) = (0, 0);
+                        while a < new.len() && b < old.len() {
+                            match new[a].cmp(&old[b]) {
+                                std::cmp::Ordering::Less => a += 1,
+                                std::cmp::Ordering::Greater => b += 1,
+                                std::cmp::Ordering::Equal => {
+                                    row[a] = old_hist[o0 + b].clone();
+                                    a += 1;
+                                    b += 1;
+                                }
+                            }
                         }
                     }
-                }
-            });
+                });
         }
         self.offsets = offsets;
         self.index = index;
         self.history = history;
-        self.built_at = x.to_vec();
+        if self.built_at.len() == n {
+            for range in built {
+                self.built_at[range.clone()].copy_from_slice(&x[range.clone()]);
+            }
+        } else {
+            self.built_at = x.to_vec();
+        }
         self.builds += 1;
     }
 }

@@ -7,12 +7,14 @@
 //! threads. Each pair is evaluated from both sides; the expressions are antisymmetric
 //! operation by operation, so the two sides give exactly opposite forces.
 
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
 use super::contact_law::{ContactGeometry, MaterialPair, contact_force};
 use super::neighbours::NeighbourList;
+use super::slices::disjoint_mut;
 use super::walls::{MAX_WALLS, Wall};
 use crate::math::{Real, Vector3};
 
@@ -119,20 +121,44 @@ pub struct ForceOptions<'a> {
     /// Spheres of sleeping bodies to skip, and the woken flags.
     pub sleeping: Option<&'a SleepMask>,
     /// Contact counts between rigid clumps.
-    pub shares: Option<&'a ContactShares>,
+    pub shares: Option<ContactShares<'a>>,
+    /// The spheres to compute (sorted, disjoint ranges: the active clumps'); all if `None`.
+    /// The others are left as they were, as inactive ones are.
+    pub ranges: Option<&'a [Range<usize>]>,
 }
 
-/// How many contacts two rigid clumps share, per neighbour slot, and how many spheres of a
-/// clump touch each wall, per sphere. N contacts of one body pair act in parallel: each damps
-/// with m*/N so that together they have the damping ratio, hence the restitution, of one
-/// contact (otherwise a floe meeting another face-on with 5 sphere pairs rebounds with 0.26
-/// instead of 0.5).
-#[derive(Clone, Debug, Default)]
-pub struct ContactShares {
-    /// Per neighbour slot: contacts between the two spheres' bodies (at least 1).
-    pub slot: Vec<u16>,
-    /// Per sphere and wall: spheres of its body touching that wall (at least 1).
-    pub wall: Vec<[u16; MAX_WALLS]>,
+/// How many sphere contacts one rigid clump shares with another, and how many of its spheres
+/// touch each wall: per clump, its touching neighbours `(clump, count)` and its wall counts.
+pub type ClumpContacts = (Vec<(u32, u16)>, [u16; MAX_WALLS]);
+
+/// How many contacts two rigid clumps share and how many spheres of a clump touch each wall.
+/// N contacts of one body pair act in parallel: each damps with m*/N so that together they
+/// have the damping ratio, hence the restitution, of one contact (otherwise a floe meeting
+/// another face-on with 5 sphere pairs rebounds with 0.26 instead of 0.5). Only the entries
+/// of the clumps computed in the step are read.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactShares<'a> {
+    /// Owning clump of each sphere.
+    pub sphere_body: &'a [u32],
+    /// Per clump: its contacts.
+    pub per_body: &'a [ClumpContacts],
+}
+
+impl ContactShares<'_> {
+    /// Contacts between the clumps of spheres `i` and `j` (at least 1).
+    pub fn pair(&self, i: usize, j: usize) -> u16 {
+        let b = self.sphere_body[j];
+        self.per_body[self.sphere_body[i] as usize]
+            .0
+            .iter()
+            .find(|p| p.0 == b)
+            .map_or(1, |p| p.1.max(1))
+    }
+
+    /// Spheres of sphere `i`'s clump touching wall `k` (at least 1).
+    pub fn wall(&self, i: usize, k: usize) -> u16 {
+        self.per_body[self.sphere_body[i] as usize].1[k].max(1)
+    }
 }
 
 /// Which spheres take part in a step (those of awake bodies), and the inactive spheres that
@@ -142,6 +168,8 @@ pub struct SleepMask {
     pub active: Vec<bool>,
     /// Per sphere: an inactive sphere that was touched.
     pub woken: Vec<AtomicBool>,
+    /// Whether any `woken` flag is set.
+    pub any_woken: AtomicBool,
 }
 
 /// Counts from one force stage.
@@ -176,27 +204,27 @@ pub fn compute_forces(
     let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
     let offsets = &list.offsets;
     let index = &list.index;
-    // Split the mutable outputs into disjoint per-chunk slices.
-    let mut tasks = Vec::with_capacity(n.div_ceil(CHUNK));
-    let (mut f_rest, mut t_rest) = (&mut s.f[..], &mut s.t[..]);
-    let mut h_rest = &mut list.history[..];
-    let mut wh_rest = &mut wall_history[..];
-    let mut i0 = 0;
-    while i0 < n {
-        let i1 = (i0 + CHUNK).min(n);
-        let (f, fr) = f_rest.split_at_mut(i1 - i0);
-        let (t, tr) = t_rest.split_at_mut(i1 - i0);
-        let (h, hr) = h_rest.split_at_mut(offsets[i1] - offsets[i0]);
-        let (wh, whr) = wh_rest.split_at_mut(i1 - i0);
-        f_rest = fr;
-        t_rest = tr;
-        h_rest = hr;
-        wh_rest = whr;
-        tasks.push((i0, f, t, h, wh));
-        i0 = i1;
-    }
+    // The spheres computed, in chunks, and their mutable outputs as disjoint slices.
+    let chunks: Vec<Range<usize>> = match options.ranges {
+        Some(ranges) => ranges.to_vec(),
+        None => (0..n)
+            .step_by(CHUNK)
+            .map(|i0| i0..(i0 + CHUNK).min(n))
+            .collect(),
+    };
+    let slots = chunks.iter().map(|r| offsets[r.start]..offsets[r.end]);
+    let tasks: Vec<_> = chunks
+        .iter()
+        .map(|r| r.start)
+        .zip(disjoint_mut(&mut s.f, chunks.iter().cloned()))
+        .zip(disjoint_mut(&mut s.t, chunks.iter().cloned()))
+        .zip(disjoint_mut(&mut list.history, slots))
+        .zip(disjoint_mut(wall_history, chunks.iter().cloned()))
+        .map(|((((i0, f), t), h), wh)| (i0, f, t, h, wh))
+        .collect();
     tasks
         .into_par_iter()
+        .with_min_len(8)
         .map(|(i0, f, t, h, wh)| {
             let mut stats = ForceStats::default();
             let h_base = offsets[i0];
@@ -215,7 +243,7 @@ pub fn compute_forces(
                 let rows = index[o0..o1]
                     .iter()
                     .zip(h[o0 - h_base..o1 - h_base].iter_mut());
-                for (n_slot, (&j, history)) in rows.enumerate() {
+                for (&j, history) in rows {
                     let j = j as usize;
                     let d = xi - x[j];
                     let dist2 = d.norm_squared();
@@ -239,9 +267,7 @@ pub fn compute_forces(
                         normal,
                         overlap,
                         r_star: ri * radius[j] / reach,
-                        m_star: mi * mj
-                            / (mi + mj)
-                            / shares.map_or(1.0, |c| c.slot[o0 + n_slot] as Real),
+                        m_star: mi * mj / (mi + mj) / shares.map_or(1.0, |c| c.pair(i, j) as Real),
                     };
                     let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
@@ -250,6 +276,7 @@ pub fn compute_forces(
                     match sleeping {
                         Some(mask) if !mask.active[j] => {
                             mask.woken[j].store(true, Ordering::Relaxed);
+                            mask.any_woken.store(true, Ordering::Relaxed);
                             stats.sphere_contacts += 1;
                         }
                         _ if i < j => stats.sphere_contacts += 1,
@@ -278,7 +305,7 @@ pub fn compute_forces(
                         normal,
                         overlap,
                         r_star: ri,
-                        m_star: mi / shares.map_or(1.0, |c| c.wall[i][k_wall] as Real),
+                        m_star: mi / shares.map_or(1.0, |c| c.wall(i, k_wall) as Real),
                     };
                     let c = contact_force(&inter.sphere_wall, &g, v_rel, history, dt);
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);

@@ -86,6 +86,8 @@ pub struct SpeedRun {
     pub stage_seconds: StageSeconds,
     /// Floe-steps done (awake floes), and of those the ones coasting.
     pub floe_steps: (u64, u64),
+    /// Neighbour-list builds.
+    pub neighbour_builds: usize,
     /// Coasting floes touched before their interval ended (should be 0).
     pub coast_violations: usize,
     /// The channel behind the ship at the end.
@@ -536,6 +538,7 @@ impl SpeedRunner {
             ice_mass_kg: (self.mass0, self.sim.bodies.mass.iter().sum()),
             stage_seconds: self.sim.seconds,
             floe_steps: (self.sim.awake_body_steps, self.sim.coasting_body_steps),
+            neighbour_builds: self.sim.neighbour_builds(),
             coast_violations: self.sim.coast_violations,
             channel,
             finished: p.step >= self.steps,
