@@ -207,6 +207,15 @@ pub struct FloeSim {
     /// Per floe: its contacts with other floes and the walls in the last step (see
     /// [`ContactShares`]; only the active floes' are current).
     contacts: Vec<ClumpContacts>,
+    /// Per floe (composite model): some sphere of it has a neighbour or a wall in the list
+    /// built last. The others cannot touch another floe or a wall before the next build, so
+    /// their spheres are posed only for a build or for the hull.
+    listed: Vec<bool>,
+    /// Per floe: its pose at the last neighbour build (the list holds while no sphere has
+    /// moved half the skin from it).
+    built_pose: Vec<(Vector3, Rotation)>,
+    /// Per floe: the largest distance of a sphere centre from the floe's centre, m.
+    sphere_reach: Vec<Real>,
     /// Per floe: in any contact in the last step.
     in_contact: Vec<bool>,
     /// Steps since the coasting set was chosen.
@@ -263,6 +272,7 @@ pub struct FloeSimState {
     coasting_body_steps: u64,
     moved_since_check: Vec<u32>,
     list_stale: bool,
+    built_pose: Vec<(Vector3, Rotation)>,
 }
 
 /// Floe `k`'s core plate and the bounding box of its rounded plate.
@@ -442,6 +452,9 @@ impl FloeSimBuilder {
             coasting_n: 0,
             list_stale: false,
             contacts: Vec::new(),
+            listed: Vec::new(),
+            built_pose: Vec::new(),
+            sphere_reach: Vec::new(),
             in_contact: Vec::new(),
             coast_steps: 0,
             coast_violations: 0,
@@ -477,11 +490,22 @@ impl FloeSimBuilder {
         sim.awake_n = nb;
         sim.coasting = vec![false; nb];
         sim.contacts = vec![Default::default(); nb];
+        sim.listed = vec![false; nb];
+        sim.built_pose = (0..nb)
+            .map(|k| (sim.bodies.x[k], sim.bodies.q[k]))
+            .collect();
+        sim.sphere_reach = (0..nb)
+            .map(|k| {
+                sim.sphere_offset[sim.body_spheres[k]..sim.body_spheres[k + 1]]
+                    .iter()
+                    .map(|o| o.norm())
+                    .fold(0.0, Real::max)
+            })
+            .collect();
         sim.in_contact = vec![false; nb];
         sim.calm_time = vec![0.0; nb];
         sim.held = vec![(Vector3::zeros(), Vector3::zeros()); nb];
         sim.held_stale = vec![true; nb];
-        sim.update_spheres();
         sim.rebuild();
         sim.forces(&(), 0.0);
         sim
@@ -533,6 +557,8 @@ impl FloeSim {
         self.bodies.v[k] = Vector3::zeros();
         self.bodies.l[k] = Vector3::zeros();
         self.bodies.w[k] = Vector3::zeros();
+        // Its spheres where it rests: an obstacle for the floes still moving.
+        self.pose_floes(&[k as u32]);
         for i in self.body_spheres[k]..self.body_spheres[k + 1] {
             self.spheres.v[i] = Vector3::zeros();
             self.spheres.w[i] = Vector3::zeros();
@@ -629,7 +655,8 @@ impl FloeSim {
             .collect()
     }
 
-    fn update_spheres(&mut self) {
+    /// Puts the spheres of the floes `floes` (ascending) where their floes are.
+    fn pose_floes(&mut self, floes: &[u32]) {
         if self.plates.is_some() {
             // Rounded plates meet only the hull through their spheres: those near it are
             // posed in the force stage (see [`Self::pose_spheres`]).
@@ -637,11 +664,10 @@ impl FloeSim {
         }
         let b = &self.bodies;
         let sphere_offset = &self.sphere_offset;
-        let ranges = self.sphere_ranges(&self.active_list);
+        let ranges = self.sphere_ranges(floes);
         let s = &mut self.spheres;
-        // Each active floe's spheres, as disjoint slices.
-        let parts: Vec<_> = self
-            .active_list
+        // Each floe's spheres, as disjoint slices.
+        let parts: Vec<_> = floes
             .iter()
             .zip(&ranges)
             .zip(disjoint_mut(&mut s.x, ranges.iter().cloned()))
@@ -664,11 +690,66 @@ impl FloeSim {
             });
     }
 
+    /// The active floes whose spheres may touch another floe or a wall in this step.
+    fn listed_active(&self) -> Vec<u32> {
+        self.active_list
+            .iter()
+            .copied()
+            .filter(|&k| self.listed[k as usize])
+            .collect()
+    }
+
+    /// Recomputes [`Self::listed`] from the neighbour list.
+    fn refresh_listed(&mut self) {
+        if self.plates.is_some() {
+            return;
+        }
+        let (offsets, near_walls) = (&self.list.offsets, &self.near_walls);
+        if offsets.len() != self.spheres.len() + 1 || near_walls.len() != self.spheres.len() {
+            self.listed.fill(true);
+            return;
+        }
+        for k in 0..self.bodies.len() {
+            let r = self.body_spheres[k]..self.body_spheres[k + 1];
+            self.listed[k] =
+                offsets[r.end] > offsets[r.start] || near_walls[r].iter().any(|&w| w != 0);
+            if !self.listed[k] {
+                // Nothing within reach: in no contact.
+                self.in_contact[k] = false;
+                self.contacts[k] = Default::default();
+            }
+        }
+    }
+
+    /// Whether some sphere of the floes `moved` may have moved half the skin since the last
+    /// build: the floe's displacement plus the chord its farthest sphere swept in turning.
+    fn moved_half_skin(&self, moved: &[u32]) -> bool {
+        let b = &self.bodies;
+        let half = 0.5 * self.list.skin;
+        moved.iter().any(|&k| {
+            let k = k as usize;
+            let (x0, q0) = &self.built_pose[k];
+            let turn = q0.angle_to(&b.q[k]);
+            (b.x[k] - x0).norm() + 2.0 * (0.5 * turn).sin() * self.sphere_reach[k] > half
+        })
+    }
+
     /// Rebuilds the neighbour list: with sleeping on, the rows of the awake floes only (a
     /// sleeping floe takes no part in a step until it is woken, which marks the list stale).
     fn rebuild(&mut self) {
         let awake = self.sleep.is_some().then(|| self.awake_list());
         self.list_stale = false;
+        if self.plates.is_none() {
+            // Every moving floe's spheres where it is, and its pose kept for the next check.
+            let moving = awake
+                .clone()
+                .unwrap_or_else(|| (0..self.bodies.len() as u32).collect());
+            self.pose_floes(&moving);
+            for &k in &moving {
+                let k = k as usize;
+                self.built_pose[k] = (self.bodies.x[k], self.bodies.q[k]);
+            }
+        }
         if let Some(p) = &mut self.plates {
             let rows: Option<Vec<Range<usize>>> = awake
                 .as_ref()
@@ -707,21 +788,32 @@ impl FloeSim {
             }
             _ => self.near_walls = walls_within_reach(&self.spheres, walls, reach),
         }
+        self.refresh_listed();
     }
 
     /// Steps 4 and 5: contact forces on the spheres, summed per body with gravity and the
     /// external forces.
     fn forces(&mut self, external: &dyn ExternalForces, dt: Real) {
+        let candidates = self.hull_candidates();
+        // Composite floes: those whose spheres take part in contacts (listed, or near the
+        // hull), ascending; the others feel no contact force in this step.
+        let mut touching: Vec<u32> = Vec::new();
         let mut plate_forces = if self.plates.is_some() {
             let (forces, stats) = self.plate_forces(dt);
             self.stats = stats;
             Some(forces)
         } else {
-            self.count_contacts();
-            let ranges = self
-                .active_mask()
-                .is_some()
-                .then(|| self.sphere_ranges(&self.active_list));
+            touching = self.listed_active();
+            if let Some(c) = &candidates {
+                let mut near: Vec<u32> = c.iter().map(|&i| self.sphere_body[i as usize]).collect();
+                near.dedup();
+                near.retain(|&k| !self.listed[k as usize]);
+                self.pose_floes(&near);
+                touching.extend(near);
+                touching.sort_unstable();
+            }
+            self.count_contacts(&touching);
+            let ranges = self.sphere_ranges(&touching);
             self.stats = compute_forces(
                 &mut self.spheres,
                 &mut self.list,
@@ -735,12 +827,12 @@ impl FloeSim {
                         sphere_body: &self.sphere_body,
                         per_body: &self.contacts,
                     }),
-                    ranges: ranges.as_deref(),
+                    ranges: Some(&ranges),
                 },
             );
             None
         };
-        if let Some(candidates) = self.hull_candidates() {
+        if let Some(candidates) = candidates {
             if self.plates.is_some() {
                 self.pose_spheres(&candidates);
             }
@@ -805,6 +897,9 @@ impl FloeSim {
                 }
                 let (mut force, torque) = match &plate_forces {
                     Some(pf) => pf[k],
+                    None if touching.binary_search(&(k as u32)).is_err() => {
+                        (Vector3::zeros(), Vector3::zeros())
+                    }
                     None => {
                         let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
                         for i in body_spheres[k]..body_spheres[k + 1] {
@@ -990,7 +1085,7 @@ impl FloeSim {
     /// its spheres touching each wall (see [`ContactShares`]), and whether it touches
     /// anything. Both counts of a pair are the same seen from either floe, so the pair
     /// forces stay exactly opposite.
-    fn count_contacts(&mut self) {
+    fn count_contacts(&mut self, floes: &[u32]) {
         let s = &self.spheres;
         let (offsets, index) = (&self.list.offsets, &self.list.index);
         let (sphere_body, body_spheres) = (&self.sphere_body, &self.body_spheres);
@@ -1000,8 +1095,7 @@ impl FloeSim {
             let reach = s.radius[i] + s.radius[j];
             (s.x[i] - s.x[j]).norm_squared() < reach * reach
         };
-        let counted: Vec<ClumpContacts> = self
-            .active_list
+        let counted: Vec<ClumpContacts> = floes
             .par_iter()
             .with_min_len(16)
             .map(|&a| {
@@ -1030,7 +1124,7 @@ impl FloeSim {
                 (pairs, on_walls)
             })
             .collect();
-        for (&a, c) in self.active_list.iter().zip(counted) {
+        for (&a, c) in floes.iter().zip(counted) {
             let a = a as usize;
             self.in_contact[a] = !c.0.is_empty() || c.1.iter().any(|&n| n > 0);
             self.contacts[a] = c;
@@ -1197,7 +1291,8 @@ impl FloeSim {
             let only = active_of(&self.sleep, &self.coast_margin_m, &self.active_list);
             kick(&mut self.bodies, 0.5 * dt, only);
             drift(&mut self.bodies, dt, only);
-            self.update_spheres();
+            let listed = self.listed_active();
+            self.pose_floes(&listed);
         });
         seconds.time(Stage::BroadPhase, || {
             // Only the floes that moved since the last check: the active ones and those just
@@ -1219,10 +1314,8 @@ impl FloeSim {
                         p.list.needs_rebuild_of(&self.bodies.x, &moved)
                     }
                     Some(p) => p.list.needs_rebuild(&self.bodies.x),
-                    None if self.active_mask().is_some() => self
-                        .list
-                        .needs_rebuild_of(&self.spheres.x, &self.sphere_ranges(&moved())),
-                    None => self.list.needs_rebuild(&self.spheres.x),
+                    None if self.list.built_at.len() != self.spheres.len() => true,
+                    None => self.moved_half_skin(&moved()),
                 };
             if stale {
                 self.rebuild();
@@ -1507,6 +1600,7 @@ impl FloeSim {
             coasting_body_steps: self.coasting_body_steps,
             moved_since_check: self.moved_since_check.clone(),
             list_stale: self.list_stale,
+            built_pose: self.built_pose.clone(),
         }
     }
 
@@ -1567,6 +1661,8 @@ impl FloeSim {
         self.coasting_body_steps = state.coasting_body_steps;
         self.moved_since_check = state.moved_since_check;
         self.list_stale = state.list_stale;
+        self.built_pose = state.built_pose;
+        self.refresh_listed();
         self.last_good = None;
         self.refresh_mask();
         Ok(())
