@@ -17,8 +17,8 @@
 //! that is touched all the same is brought to the current time and counted, so the bound's
 //! failures are reported rather than hidden.
 
-use crate::geometry::rectangle::OrientedRect;
-use crate::math::{Point2, Real, Rotation, Vector3};
+use super::footprints::{FloeGrid, Footprint};
+use crate::math::{Real, Rotation, Vector3};
 
 /// A floe as the coasting choice sees it.
 #[derive(Clone, Copy, Debug)]
@@ -37,14 +37,6 @@ pub struct CoastFloe {
     pub eligible: bool,
 }
 
-/// Floes tilted more than this (|n_z| below it) never coast, and their footprint is taken as
-/// their bounding sphere's; a level floe's footprint may stick out of its a x b rectangle by
-/// h/2 sin(tilt), at most [`TILT_ALLOWANCE`] h.
-pub const LEVEL_NZ: Real = 0.995;
-
-/// See [`LEVEL_NZ`]: 1/2 sin(acos 0.995).
-pub const TILT_ALLOWANCE: Real = 0.05;
-
 /// The floes that coast over an interval `tau_s` long, given `v_cap_mps` (a bound on the
 /// speed of any floe that does not coast) and `margin_m`.
 pub fn choose_coasting(
@@ -54,78 +46,44 @@ pub fn choose_coasting(
     margin_m: Real,
 ) -> Vec<bool> {
     let n = floes.len();
-    let level: Vec<bool> = floes
+    let prints: Vec<Footprint> = floes
         .iter()
-        .map(|f| (f.q * Vector3::z()).z.abs() >= LEVEL_NZ)
+        .map(|f| Footprint::of(&f.x, &f.q, &f.size))
         .collect();
+    // Tilted floes never coast.
     let mut coast: Vec<bool> = floes
         .iter()
-        .zip(&level)
-        .map(|(f, &l)| f.eligible && l)
+        .zip(&prints)
+        .map(|(f, p)| f.eligible && p.level)
         .collect();
     if !coast.iter().any(|&c| c) {
         return coast;
     }
-    let rects: Vec<OrientedRect> = floes
-        .iter()
-        .map(|f| {
-            let axis = f.q * Vector3::x();
-            OrientedRect::new(
-                Point2::new(f.x.x, f.x.y),
-                f.size.x,
-                f.size.y,
-                axis.y.atan2(axis.x),
-            )
-        })
-        .collect();
-    // Bounding spheres.
-    let reach: Vec<Real> = floes.iter().map(|f| 0.5 * f.size.norm()).collect();
     // Pairs that could matter: centres closer than both reaches plus the largest closing
-    // distance (a uniform grid on the centres).
-    let reach_max = reach.iter().cloned().fold(0.0, Real::max);
+    // distance.
+    let reach_max = prints.iter().map(|p| p.reach).fold(0.0, Real::max);
     let closing_max = 2.0 * v_cap_mps * tau_s + margin_m;
-    let cell = (2.0 * reach_max + closing_max).max(1e-9);
-    let key = |f: &CoastFloe| ((f.x.x / cell).floor() as i64, (f.x.y / cell).floor() as i64);
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_by_key(|&i| key(&floes[i as usize]));
-    let keys: Vec<(i64, i64)> = order.iter().map(|&i| key(&floes[i as usize])).collect();
-    // Calls `visit(j, d)` for every floe j near floe i (centres d apart, closer than both
-    // reaches and the largest closing distance).
-    let near = |i: usize, visit: &mut dyn FnMut(usize, Real)| {
-        let (cx, cy) = key(&floes[i]);
-        for dx in -1..=1 {
-            let target = (cx + dx, cy - 1);
-            let start = keys.partition_point(|k| *k < target);
-            for b in start..keys.len() {
-                let k = keys[b];
-                if k.0 != cx + dx || k.1 > cy + 1 {
-                    break;
-                }
-                let j = order[b] as usize;
-                if j == i {
-                    continue;
-                }
-                let d = (floes[i].x - floes[j].x).norm();
-                if d < reach[i] + reach[j] + closing_max {
-                    visit(j, d);
-                }
+    let grid = FloeGrid::new(
+        0..n as u32,
+        |k| floes[k as usize].x,
+        2.0 * reach_max + closing_max,
+    );
+    let near = |i: usize, visit: &mut dyn FnMut(usize)| {
+        grid.for_each_near(&floes[i].x, |j| {
+            let j = j as usize;
+            let d = (floes[i].x - floes[j].x).norm();
+            if j != i && d < prints[i].reach + prints[j].reach + closing_max {
+                visit(j);
             }
-        }
+        });
     };
     // The pairs with a floe that may coast (the others cannot change the choice), each once.
     let mut pairs = Vec::new();
     for i in (0..n).filter(|&i| coast[i]) {
-        near(i, &mut |j, d| {
-            if coast[j] && j < i {
-                return;
+        near(i, &mut |j| {
+            if !(coast[j] && j < i) {
+                pairs.push((i, j, prints[i].gap(&prints[j])));
             }
-            let (fi, fj) = (&floes[i], &floes[j]);
-            let gap = if level[i] && level[j] {
-                separation(&rects[i], &rects[j]) - TILT_ALLOWANCE * (fi.size.z + fj.size.z)
-            } else {
-                d - reach[i] - reach[j]
-            };
-            pairs.push((i, j, gap));
         });
     }
     // The fastest speed around each floe that matters: those that may coast (all their
@@ -144,7 +102,7 @@ pub fn choose_coasting(
     ring.dedup();
     for k in ring {
         let mut fastest = floes[k].speed_mps;
-        near(k, &mut |j, _| fastest = fastest.max(floes[j].speed_mps));
+        near(k, &mut |j| fastest = fastest.max(floes[j].speed_mps));
         around[k] = fastest;
     }
     let speed = |k: usize, coast: &[bool]| {
@@ -174,20 +132,6 @@ pub fn choose_coasting(
     }
 }
 
-/// A lower bound on the distance between two rectangles: the largest gap between their
-/// projections on the four edge normals (negative when they overlap).
-pub fn separation(a: &OrientedRect, b: &OrientedRect) -> Real {
-    let d = b.centre - a.centre;
-    let (aa, ba) = (a.axes(), b.axes());
-    let half = |r: &OrientedRect, axes: &[crate::math::Vector2; 2], n: &crate::math::Vector2| {
-        r.half_extents.x * axes[0].dot(n).abs() + r.half_extents.y * axes[1].dot(n).abs()
-    };
-    aa.iter()
-        .chain(ba.iter())
-        .map(|n| d.dot(n).abs() - half(a, &aa, n) - half(b, &ba, n))
-        .fold(Real::NEG_INFINITY, Real::max)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -201,19 +145,6 @@ mod tests {
             size: Vector3::new(0.1, 0.1, 0.0),
             eligible,
         }
-    }
-
-    #[test]
-    fn separation_of_rectangles() {
-        let a = OrientedRect::new(Point2::new(0.0, 0.0), 0.1, 0.1, 0.0);
-        let b = OrientedRect::new(Point2::new(0.15, 0.0), 0.1, 0.1, 0.0);
-        assert!((separation(&a, &b) - 0.05).abs() < 1e-12);
-        let c = OrientedRect::new(Point2::new(0.05, 0.0), 0.1, 0.1, 0.3);
-        assert!(separation(&a, &c) < 0.0);
-        // Offset diagonally: the axis gap (0.1) is below the corners' distance (0.1 sqrt 2).
-        let d = OrientedRect::new(Point2::new(0.2, 0.2), 0.1, 0.1, 0.0);
-        let s = separation(&a, &d);
-        assert!(s > 0.0 && s <= (0.1f64 * 0.1 + 0.1 * 0.1).sqrt() + 1e-12);
     }
 
     #[test]

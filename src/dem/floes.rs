@@ -20,8 +20,9 @@ use super::bodies::{BodySet, box_inertia, drift, free_rotation, kick};
 use super::coasting::{CoastFloe, choose_coasting};
 use super::contact_law::{ContactGeometry, MaterialPair, StiffnessModel, contact_force};
 use super::counters::{Stage, StageSeconds};
+use super::footprints::{FloeGrid, Footprint};
 use super::hull_contact::{MeshCollider, MeshForces, add_mesh_forces};
-use super::neighbours::NeighbourList;
+use super::neighbours::{NeighbourList, Part};
 use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateHistory, plate_plate};
 use super::slices::disjoint_mut;
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS, SNAPSHOT_EVERY};
@@ -754,8 +755,16 @@ impl FloeSim {
             let rows: Option<Vec<Range<usize>>> = awake
                 .as_ref()
                 .map(|a| a.iter().map(|&k| k as usize..k as usize + 1).collect());
-            p.list
-                .rebuild_rows(&self.bodies.x, &p.reach, |_, _| false, rows.as_deref());
+            let all = std::iter::once(0..self.bodies.len()).collect::<Vec<_>>();
+            p.list.rebuild_rows(
+                &self.bodies.x,
+                &p.reach,
+                |_, _| false,
+                rows.as_deref().map(|rows| Part {
+                    rows,
+                    entries: &all,
+                }),
+            );
             let walls = &self.interactions.walls;
             let skin = p.list.skin;
             p.near_walls = self
@@ -767,28 +776,115 @@ impl FloeSim {
                 .collect();
             return;
         }
-        let rows = awake.map(|a| self.sphere_ranges(&a));
+        let Some(awake) = awake else {
+            let sphere_body = &self.sphere_body;
+            self.list
+                .rebuild(&self.spheres.x, &self.spheres.radius, |i, j| {
+                    sphere_body[i] == sphere_body[j]
+                });
+            self.near_walls =
+                walls_within_reach(&self.spheres, &self.interactions.walls, self.list.skin);
+            self.refresh_listed();
+            return;
+        };
+        // Rows for the awake floes near another floe or a wall, from the spheres of the floes
+        // they are near.
+        let (close, entries) = self.close_floes(&awake);
+        let (rows, entries) = (self.sphere_ranges(&close), self.sphere_ranges(&entries));
         let sphere_body = &self.sphere_body;
         self.list.rebuild_rows(
             &self.spheres.x,
             &self.spheres.radius,
             |i, j| sphere_body[i] == sphere_body[j],
-            rows.as_deref(),
+            Some(Part {
+                rows: &rows,
+                entries: &entries,
+            }),
         );
+        // The walls near the awake spheres (the others' are read after they wake, and a
+        // rebuild).
         let (walls, reach) = (&self.interactions.walls, self.list.skin);
-        match rows {
-            // Only the awake spheres' (the others' are read after they wake, and a rebuild).
-            Some(rows) if self.near_walls.len() == self.spheres.len() => {
-                let s = &self.spheres;
-                for r in rows {
-                    for i in r {
-                        self.near_walls[i] = walls_within(walls, &s.x[i], s.radius[i] + reach);
-                    }
-                }
+        if self.near_walls.len() != self.spheres.len() {
+            self.near_walls = vec![0; self.spheres.len()];
+        }
+        for r in self.sphere_ranges(&awake) {
+            self.near_walls[r].fill(0);
+        }
+        let s = &self.spheres;
+        for r in rows {
+            for i in r {
+                self.near_walls[i] = walls_within(walls, &s.x[i], s.radius[i] + reach);
             }
-            _ => self.near_walls = walls_within_reach(&self.spheres, walls, reach),
         }
         self.refresh_listed();
+    }
+
+    /// The awake floes `awake` (ascending) that may touch another floe or a wall before the
+    /// next build, and those together with every floe (awake or asleep) they may touch, both
+    /// ascending: pairs whose footprints are closer than the skin (see [`Footprint::gap`]; a
+    /// composite floe's spheres stay inside its footprint), floes closer to a wall than their
+    /// reach plus the skin.
+    fn close_floes(&self, awake: &[u32]) -> (Vec<u32>, Vec<u32>) {
+        let (b, size) = (&self.bodies, &self.size);
+        let skin = self.list.skin;
+        let reach_max = size.iter().map(|s| 0.5 * s.norm()).fold(0.0, Real::max);
+        let cell = 2.0 * reach_max + skin;
+        // The floes in the region the awake ones can reach.
+        let (mut lo, mut hi) = (
+            Vector3::repeat(Real::INFINITY),
+            Vector3::repeat(-Real::INFINITY),
+        );
+        for &k in awake {
+            lo = lo.inf(&b.x[k as usize]);
+            hi = hi.sup(&b.x[k as usize]);
+        }
+        let (lo, hi) = (lo.xy().add_scalar(-cell), hi.xy().add_scalar(cell));
+        let region: Vec<u32> = (0..b.len() as u32)
+            .filter(|&k| {
+                let p = b.x[k as usize].xy();
+                p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y
+            })
+            .collect();
+        let prints: Vec<Footprint> = region
+            .iter()
+            .map(|&k| Footprint::of(&b.x[k as usize], &b.q[k as usize], &size[k as usize]))
+            .collect();
+        let grid = FloeGrid::new(
+            0..region.len() as u32,
+            |r| b.x[region[r as usize] as usize],
+            cell,
+        );
+        let walls = &self.interactions.walls;
+        let found: Vec<(bool, Vec<u32>)> = awake
+            .par_iter()
+            .with_min_len(64)
+            .map(|&a| {
+                let at = region
+                    .binary_search(&a)
+                    .expect("an awake floe is in its region");
+                let mut partners = Vec::new();
+                grid.for_each_near(&b.x[a as usize], |r| {
+                    if r as usize != at && prints[at].gap(&prints[r as usize]) < skin {
+                        partners.push(region[r as usize]);
+                    }
+                });
+                let reach = prints[at].reach + skin;
+                let near_wall = walls.iter().any(|w| w.distance(&b.x[a as usize]) < reach);
+                (near_wall || !partners.is_empty(), partners)
+            })
+            .collect();
+        let mut close = Vec::new();
+        let mut entries = Vec::new();
+        for (&a, (is_close, partners)) in awake.iter().zip(found) {
+            if is_close {
+                close.push(a);
+                entries.push(a);
+                entries.extend(partners);
+            }
+        }
+        entries.sort_unstable();
+        entries.dedup();
+        (close, entries)
     }
 
     /// Steps 4 and 5: contact forces on the spheres, summed per body with gravity and the

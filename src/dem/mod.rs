@@ -7,6 +7,7 @@ pub mod coasting;
 pub mod contact_law;
 pub mod counters;
 pub mod floes;
+pub mod footprints;
 pub mod hull_contact;
 pub mod neighbours;
 pub mod plate_contact;

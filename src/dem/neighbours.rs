@@ -12,6 +12,16 @@ use super::slices::disjoint_mut;
 
 use crate::math::{Real, Vector3};
 
+/// The part of a list to build (see [`NeighbourList::rebuild_rows`]): sorted, disjoint index
+/// ranges.
+#[derive(Clone, Copy, Debug)]
+pub struct Part<'a> {
+    /// The rows built.
+    pub rows: &'a [Range<usize>],
+    /// The entries that may be within reach of a row built.
+    pub entries: &'a [Range<usize>],
+}
+
 /// Full neighbour list in compressed rows: the neighbours of sphere `i` are
 /// `index[offsets[i]..offsets[i + 1]]`, each slot with a contact history of type `H`
 /// (a tangential spring for spheres; several for plates).
@@ -81,17 +91,19 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
         self.rebuild_rows(x, r, same_body, None);
     }
 
-    /// [`Self::rebuild`] with only the rows of `rows` (sorted, disjoint index ranges) built;
-    /// the other rows are left empty. Their entries still appear in the built rows: a list
-    /// for the moving part of a field at rest elsewhere, whose other entries have not moved
-    /// since their positions were last recorded here (so only the built rows' positions are).
+    /// [`Self::rebuild`] for part of the entries: only the rows of `part.rows` are built (the
+    /// others are left empty), from the neighbours among `part.entries` (which must hold every
+    /// entry that may be within reach of a row built). A list for the moving part of a field at rest elsewhere, whose other entries
+    /// have not moved since their positions were last recorded here (so only the built rows'
+    /// positions are).
     pub fn rebuild_rows(
         &mut self,
         x: &[Vector3],
         r: &[Real],
         same_body: impl Fn(usize, usize) -> bool + Sync,
-        rows: Option<&[Range<usize>]>,
+        part: Option<Part<'_>>,
     ) {
+        let rows = part.map(|p| p.rows);
         let n = x.len();
         let r_max = r.iter().cloned().fold(0.0, Real::max);
         let cell = (2.0 * r_max + self.skin).max(1e-12);
@@ -127,13 +139,19 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
         let flat = |c: [usize; 3]| (c[2] * dims.y + c[1]) * dims.x + c[0];
         // Counting sort of the spheres in the region by cell.
         let n_cells = dims.x * dims.y * dims.z;
-        let binned: Vec<(u32, usize)> = x
-            .par_iter()
-            .enumerate()
-            .with_min_len(4096)
-            .filter(|(_, p)| rows.is_none() || inside(p))
-            .map(|(i, p)| (i as u32, flat(cell_of(p))))
-            .collect();
+        let binned: Vec<(u32, usize)> = match part {
+            None => x
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i as u32, flat(cell_of(p))))
+                .collect(),
+            Some(Part { entries, .. }) => entries
+                .iter()
+                .flat_map(|e| e.clone())
+                .filter(|&i| inside(&x[i]))
+                .map(|i| (i as u32, flat(cell_of(&x[i]))))
+                .collect(),
+        };
         let mut start = vec![0usize; n_cells + 1];
         for &(_, c) in &binned {
             start[c + 1] += 1;

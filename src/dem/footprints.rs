@@ -1,0 +1,166 @@
+//! Floes seen from above: a lower bound on the gap between two floes from their footprints,
+//! and a uniform grid on floe centres to find the floes near one. The coasting choice and
+//! the composite broad phase both ask "can these two floes touch?" this way.
+
+use crate::geometry::rectangle::OrientedRect;
+use crate::math::{Point2, Real, Rotation, Vector3};
+
+/// Floes tilted more than this (|n_z| below it) are taken as their bounding sphere; a level
+/// floe's footprint may stick out of its a x b rectangle by h/2 sin(tilt), at most
+/// [`TILT_ALLOWANCE`] h.
+pub const LEVEL_NZ: Real = 0.995;
+
+/// See [`LEVEL_NZ`]: 1/2 sin(acos 0.995).
+pub const TILT_ALLOWANCE: Real = 0.05;
+
+/// A floe's footprint: its a x b rectangle at its centre and yaw, or its bounding sphere
+/// when it is tilted.
+#[derive(Clone, Copy, Debug)]
+pub struct Footprint {
+    rect: OrientedRect,
+    centre: Vector3,
+    /// Bounding radius about the centre, m.
+    pub reach: Real,
+    thickness: Real,
+    /// Whether the floe is level (|n_z| at least [`LEVEL_NZ`]).
+    pub level: bool,
+}
+
+impl Footprint {
+    /// The footprint of an a x b x h floe (`size`) at `x`, oriented by `q`.
+    pub fn of(x: &Vector3, q: &Rotation, size: &Vector3) -> Self {
+        let axis = q * Vector3::x();
+        Footprint {
+            rect: OrientedRect::new(Point2::new(x.x, x.y), size.x, size.y, axis.y.atan2(axis.x)),
+            centre: *x,
+            reach: 0.5 * size.norm(),
+            thickness: size.z,
+            level: (q * Vector3::z()).z.abs() >= LEVEL_NZ,
+        }
+    }
+
+    /// A lower bound on the distance between the two floes' material, m (negative when their
+    /// footprints overlap): the separating-axis gap of two level footprints, less the tilt
+    /// allowance; otherwise the gap between bounding spheres.
+    pub fn gap(&self, other: &Footprint) -> Real {
+        if self.level && other.level {
+            separation(&self.rect, &other.rect)
+                - TILT_ALLOWANCE * (self.thickness + other.thickness)
+        } else {
+            (self.centre - other.centre).norm() - self.reach - other.reach
+        }
+    }
+}
+
+/// A lower bound on the distance between two rectangles: the largest gap between their
+/// projections on the four edge normals (negative when they overlap).
+pub fn separation(a: &OrientedRect, b: &OrientedRect) -> Real {
+    let d = b.centre - a.centre;
+    let (aa, ba) = (a.axes(), b.axes());
+    let half = |r: &OrientedRect, axes: &[crate::math::Vector2; 2], n: &crate::math::Vector2| {
+        r.half_extents.x * axes[0].dot(n).abs() + r.half_extents.y * axes[1].dot(n).abs()
+    };
+    aa.iter()
+        .chain(ba.iter())
+        .map(|n| d.dot(n).abs() - half(a, &aa, n) - half(b, &ba, n))
+        .fold(Real::NEG_INFINITY, Real::max)
+}
+
+/// Floe centres sorted by square cell, for finding the floes within a cell of a point.
+pub struct FloeGrid {
+    cell: Real,
+    keys: Vec<(i64, i64)>,
+    order: Vec<u32>,
+}
+
+impl FloeGrid {
+    /// A grid with cells `cell` (m) wide on the floes `which` with centres `centre(k)`.
+    pub fn new(
+        which: impl IntoIterator<Item = u32>,
+        centre: impl Fn(u32) -> Vector3,
+        cell: Real,
+    ) -> Self {
+        let cell = cell.max(1e-9);
+        let key = |p: Vector3| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+        let mut keyed: Vec<((i64, i64), u32)> =
+            which.into_iter().map(|k| (key(centre(k)), k)).collect();
+        keyed.sort_unstable();
+        FloeGrid {
+            cell,
+            keys: keyed.iter().map(|e| e.0).collect(),
+            order: keyed.iter().map(|e| e.1).collect(),
+        }
+    }
+
+    /// Calls `visit(k)` for every floe of the grid in the 3 x 3 cells around `p` (so every one
+    /// whose centre is within a cell width of `p`, and some farther).
+    pub fn for_each_near(&self, p: &Vector3, mut visit: impl FnMut(u32)) {
+        let (cx, cy) = (
+            (p.x / self.cell).floor() as i64,
+            (p.y / self.cell).floor() as i64,
+        );
+        for dx in -1..=1 {
+            let start = self.keys.partition_point(|k| *k < (cx + dx, cy - 1));
+            for b in start..self.keys.len() {
+                let k = self.keys[b];
+                if k.0 != cx + dx || k.1 > cy + 1 {
+                    break;
+                }
+                visit(self.order[b]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn separation_of_rectangles() {
+        let a = OrientedRect::new(Point2::new(0.0, 0.0), 0.1, 0.1, 0.0);
+        let b = OrientedRect::new(Point2::new(0.15, 0.0), 0.1, 0.1, 0.0);
+        assert!((separation(&a, &b) - 0.05).abs() < 1e-12);
+        let c = OrientedRect::new(Point2::new(0.05, 0.0), 0.1, 0.1, 0.3);
+        assert!(separation(&a, &c) < 0.0);
+        // Offset diagonally: the axis gap (0.1) is below the corners' distance (0.1 sqrt 2).
+        let d = OrientedRect::new(Point2::new(0.2, 0.2), 0.1, 0.1, 0.0);
+        let s = separation(&a, &d);
+        assert!(s > 0.0 && s <= (0.1f64 * 0.1 + 0.1 * 0.1).sqrt() + 1e-12);
+    }
+
+    #[test]
+    fn grid_finds_every_floe_within_a_cell() {
+        let centres: Vec<Vector3> = (0..200)
+            .map(|k| {
+                let t = k as Real * 0.37;
+                Vector3::new(3.0 * t.sin(), 2.0 * (1.7 * t).cos(), 0.0)
+            })
+            .collect();
+        let cell = 0.3;
+        let grid = FloeGrid::new(0..200, |k| centres[k as usize], cell);
+        for p in &centres {
+            let mut found = Vec::new();
+            grid.for_each_near(p, |k| found.push(k));
+            for (k, q) in centres.iter().enumerate() {
+                if (p - q).xy().norm() < cell {
+                    assert!(found.contains(&(k as u32)));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_tilted_floe_is_its_bounding_sphere() {
+        let size = Vector3::new(0.1, 0.1, 0.02);
+        let level = Footprint::of(&Vector3::zeros(), &Rotation::identity(), &size);
+        let tilted = Footprint::of(
+            &Vector3::new(0.2, 0.0, 0.0),
+            &Rotation::from_axis_angle(&Vector3::y_axis(), 0.5),
+            &size,
+        );
+        assert!(!tilted.level);
+        let expected = 0.2 - 2.0 * 0.5 * size.norm();
+        assert!((level.gap(&tilted) - expected).abs() < 1e-12);
+    }
+}
