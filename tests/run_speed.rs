@@ -211,3 +211,40 @@ fn a_pass_opens_a_channel_and_keeps_every_floe() {
     let r = run.ice_resistance_n.expect("the whole hull was in the ice");
     assert!(r.mean > 0.0, "{r:?}");
 }
+
+/// With a precision target, a speed ends once the ice resistance's 95 % interval is within
+/// the target fraction of its mean (and no earlier than the shortest window), before the bow
+/// leaves the ice; without one, it sails on to the end of the ice.
+#[test]
+fn a_precision_target_ends_the_window_when_the_interval_is_narrow_enough() {
+    let base = common::short_ship_scene(
+        "small-precision",
+        3,
+        1.0,
+        4.0,
+        0.4,
+        "rounded_plate",
+        "still",
+    );
+    let text = format!("{base}\n[resistance]\ntarget_ci95_fraction = 0.5\nmin_window_m = 0.4\n");
+    let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-precision")).unwrap();
+    let s = &loaded.scene;
+    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
+    let prepared = Prepared::new(s, &hull, &field).unwrap();
+    let run = run_speed(s, &hull, &field, &prepared, 0.8, None).unwrap();
+    let r = run.ice_resistance_n.expect("a window");
+    let (start, end) = run.window_s;
+    // The bow leaves the ice at (2.0 + 4.0 - 1.95) / 0.8 s.
+    let bow_out = (2.0 + 4.0 - 1.95) / 0.8;
+    println!("window {start:.3}-{end:.3} s (bow out at {bow_out:.3} s): {r:?}");
+    assert!(run.finished);
+    assert!(end < bow_out - 0.1, "the rule did not end the window");
+    assert!(
+        end - start >= 0.4 / 0.8 - 1e-9,
+        "window shorter than the minimum"
+    );
+    assert!(r.mean > 0.0 && r.ci95 <= 0.5 * r.mean, "{r:?}");
+    let last = run.samples.last().unwrap();
+    assert!((last.t_s - end).abs() < 1e-9);
+}

@@ -135,6 +135,8 @@ pub struct Progress {
     pub resistance: Vec<Real>,
     /// Largest sphere-hull overlap so far, m.
     pub max_overlap_m: Real,
+    /// When the precision rule ended the window (and the speed), s.
+    pub window_closed_s: Option<Real>,
     /// Wall time of the parts before this one, s.
     pub wall_before_s: Real,
     /// The ship.
@@ -219,6 +221,7 @@ pub struct SpeedRunner {
     bow_local_x: Real,
     g0: Vector3,
     window: (Real, Real),
+    precision: Option<PrecisionRule>,
     steps: usize,
     sub: usize,
     mass0: Real,
@@ -311,6 +314,13 @@ impl SpeedRunner {
             (ice_start + length - start_bow) / speed,
             ((ice_end - start_bow) / speed).min(end_time),
         );
+        let precision = scene
+            .resistance
+            .target_ci95_fraction
+            .map(|fraction| PrecisionRule {
+                fraction: fraction.get(),
+                min_window_s: scene.resistance.min_window_m.map_or(length, |m| m.get()) / speed,
+            });
         // The coupling interval in DEM steps.
         let sub = ((scene.time.fluid_interval_s.get() / sim.dt).floor() as usize).max(1);
         sim.external_every = sub;
@@ -330,6 +340,7 @@ impl SpeedRunner {
                 samples: Vec::new(),
                 resistance: Vec::new(),
                 max_overlap_m: 0.0,
+                window_closed_s: None,
                 wall_before_s: 0.0,
                 ship,
             },
@@ -340,6 +351,7 @@ impl SpeedRunner {
             rho,
             bow_local_x: hi.x,
             window,
+            precision,
             sub,
             mass0,
             started: Instant::now(),
@@ -407,17 +419,22 @@ impl SpeedRunner {
     /// between coupling intervals, so that a stop always lands on a coupling boundary).
     pub fn advance(&mut self, max_steps: usize, stop: &AtomicBool) -> Result<Advance> {
         let last = self.steps.min(self.progress.step.saturating_add(max_steps));
-        while self.progress.step < last {
+        while self.progress.step < last && !self.done() {
             if self.progress.since_ship == 0 && stop.load(Ordering::Relaxed) {
                 return Ok(Advance::Stopped);
             }
             self.dem_step()?;
         }
-        Ok(if self.progress.step >= self.steps {
+        Ok(if self.done() {
             Advance::Finished
         } else {
             Advance::Paused
         })
+    }
+
+    /// Whether the speed has run to its end (or the precision rule has ended it).
+    fn done(&self) -> bool {
+        self.progress.step >= self.steps || self.progress.window_closed_s.is_some()
     }
 
     fn dem_step(&mut self) -> Result<()> {
@@ -459,6 +476,11 @@ impl SpeedRunner {
             let t = sim.time;
             if t >= self.window.0 && t <= self.window.1 {
                 p.resistance.push(-f_mean.x);
+                if let Some(rule) = &self.precision
+                    && rule.met(t - self.window.0, &p.resistance, self.sub as Real * sim.dt)
+                {
+                    p.window_closed_s = Some(t);
+                }
             }
             let bow = self
                 .body
@@ -529,7 +551,7 @@ impl SpeedRunner {
             speed_mps: self.speed_mps,
             ice_resistance_n: block_average(&p.resistance),
             samples: p.samples.clone(),
-            window_s: self.window,
+            window_s: (self.window.0, p.window_closed_s.unwrap_or(self.window.1)),
             steps: p.step,
             dt_s: self.sim.dt,
             wall_s,
@@ -541,7 +563,7 @@ impl SpeedRunner {
             neighbour_builds: self.sim.neighbour_builds(),
             coast_violations: self.sim.coast_violations,
             channel,
-            finished: p.step >= self.steps,
+            finished: p.step >= self.steps || p.window_closed_s.is_some(),
         }
     }
 }
@@ -561,6 +583,31 @@ pub fn run_speed(
     Ok(runner.finish())
 }
 
+/// The rule that may end a speed before the bow leaves the ice (see
+/// [`crate::scene::config::Resistance`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PrecisionRule {
+    /// Largest 95 % half-width, as a fraction of the mean.
+    fraction: Real,
+    /// Shortest window, s.
+    min_window_s: Real,
+}
+
+/// How often the rule looks, s of window.
+const PRECISION_CHECK_S: Real = 0.1;
+
+impl PrecisionRule {
+    /// Whether the window so far (`window_s` long, one sample of `resistance` per coupling
+    /// interval `interval_s`) meets the rule; looked at every [`PRECISION_CHECK_S`].
+    fn met(&self, window_s: Real, resistance: &[Real], interval_s: Real) -> bool {
+        let every = ((PRECISION_CHECK_S / interval_s).round() as usize).max(1);
+        if window_s < self.min_window_s || !resistance.len().is_multiple_of(every) {
+            return false;
+        }
+        block_average(resistance).is_some_and(|r| r.ci95 <= self.fraction * r.mean.abs())
+    }
+}
+
 /// A boxed flow field as a flow field.
 struct BoxedFlow(Box<dyn FlowField + Send>);
 
@@ -571,5 +618,35 @@ impl FlowField for BoxedFlow {
 
     fn moving_at(&self, p: &Vector3, t: Real) -> bool {
         self.0.moving_at(p, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_precision_rule_waits_for_the_window_and_the_interval() {
+        let rule = PrecisionRule {
+            fraction: 0.1,
+            min_window_s: 1.0,
+        };
+        let dt = 1e-3;
+        // A steady force: met once the window is long enough, at a look (every 0.1 s).
+        let steady = vec![10.0; 1000];
+        assert!(rule.met(1.0, &steady, dt));
+        assert!(!rule.met(0.999, &steady[..999], dt));
+        assert!(!rule.met(1.001, &steady[..999], dt));
+        // Blocks of 100 samples alternating 5 and 15 N: the mean is 10 N, the interval
+        // t(0.975, 9) * 5.27 / sqrt(10) = 3.8 N, wider than 1 N.
+        let noisy: Vec<Real> = (0..1000)
+            .map(|k| if (k / 100) % 2 == 0 { 5.0 } else { 15.0 })
+            .collect();
+        assert!(!rule.met(1.0, &noisy, dt));
+        let loose = PrecisionRule {
+            fraction: 0.5,
+            ..rule
+        };
+        assert!(loose.met(1.0, &noisy, dt));
     }
 }

@@ -41,6 +41,9 @@ pub struct Scene {
     /// Time stepping.
     #[serde(default)]
     pub time: Time,
+    /// How the ice resistance is measured.
+    #[serde(default)]
+    pub resistance: Resistance,
     /// How the water moves.
     #[serde(default)]
     pub flow: Flow,
@@ -359,6 +362,20 @@ pub struct PairMaterial {
     pub normal_restitution: Restitution,
     /// Tangential coefficient of restitution.
     pub tangential_restitution: Restitution,
+}
+
+/// How the ice resistance is measured: over the window from the moment the whole hull is
+/// in the ice until the bow leaves it, or, with `target_ci95_fraction`, until the 95 %
+/// interval has narrowed to that fraction of the mean (looked at every 0.1 s of the window,
+/// once it spans `min_window_m`).
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Resistance {
+    /// Stop a speed once the 95 % half-width of its ice resistance is at most this fraction
+    /// of the mean; absent: sail until the bow leaves the ice.
+    pub target_ci95_fraction: Option<OpenFraction>,
+    /// The shortest window the rule may stop at, m sailed; absent: the ship's length.
+    pub min_window_m: Option<Positive>,
 }
 
 /// Time stepping.
