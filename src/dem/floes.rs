@@ -186,8 +186,8 @@ pub struct FloeSim {
     held_stale: Vec<bool>,
     /// Spheres that touched the hull in the last step.
     hull_touched: Vec<u32>,
-    /// Floes near the hull at the last search (see [`Self::hull_candidates`]); `None` before
-    /// the first.
+    /// Spheres near the hull at the last search, ascending (see [`Self::hull_candidates`]);
+    /// `None` before the first.
     hull_near: Option<Vec<u32>>,
     /// The lightest contact mass (kg) and the smallest sphere radius (m) of the field.
     contact_scales: (Real, Real),
@@ -1137,10 +1137,11 @@ impl FloeSim {
 
     /// The spheres that may touch the hull in this step, ascending: those of the awake floes
     /// near it, and those that touched it in the last step (so that a floe pushed deep in is
-    /// still seen). The floes near the hull are found when the external forces are evaluated:
-    /// those whose centre is within their bounding radius of the hull's surface plus the
-    /// distance they and the hull can close before the next search, taken as twice the
-    /// fastest hull point's and the fastest floe's speeds over that interval.
+    /// still seen). The spheres near the hull are found when the external forces are
+    /// evaluated: first the floes whose centre is within their bounding radius of the hull's
+    /// surface plus the distance they and the hull can close before the next search (taken as
+    /// twice the fastest hull point's and the fastest floe's speeds over that interval), then
+    /// those floes' spheres within their radius plus that distance.
     fn hull_candidates(&mut self) -> Option<Vec<u32>> {
         let hull = self.hull.as_ref()?;
         let b = &self.bodies;
@@ -1151,23 +1152,31 @@ impl FloeSim {
                 .map(|k| b.v[k].norm() + b.w[k].norm() * 0.5 * self.size[k].norm())
                 .fold(0.0, Real::max);
             let slack = 2.0 * (hull.max_point_speed() + fastest) * every as Real * self.dt;
-            let size = &self.size;
+            let (size, body_spheres) = (&self.size, &self.body_spheres);
+            let (offset, radius) = (&self.sphere_offset, &self.spheres.radius);
             self.hull_near = Some(
                 (0..b.len())
                     .into_par_iter()
                     .with_min_len(256)
                     .filter(|&k| hull.within(&b.x[k], 0.5 * size[k].norm() + slack))
-                    .map(|k| k as u32)
+                    .flat_map_iter(|k| {
+                        (body_spheres[k]..body_spheres[k + 1])
+                            .filter(move |&i| {
+                                let p = b.x[k] + b.q[k] * offset[i];
+                                hull.within(&p, radius[i] + slack)
+                            })
+                            .map(|i| i as u32)
+                    })
                     .collect(),
             );
         }
+        let sphere_body = &self.sphere_body;
         let mut near: Vec<u32> = self
             .hull_near
             .iter()
             .flatten()
-            .map(|&k| k as usize)
-            .filter(|&k| self.active[k])
-            .flat_map(|k| (self.body_spheres[k]..self.body_spheres[k + 1]).map(|i| i as u32))
+            .copied()
+            .filter(|&i| self.active[sphere_body[i as usize] as usize])
             .collect();
         if !self.hull_touched.is_empty() {
             near.extend_from_slice(&self.hull_touched);
