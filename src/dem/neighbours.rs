@@ -93,9 +93,8 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
 
     /// [`Self::rebuild`] for part of the entries: only the rows of `part.rows` are built (the
     /// others are left empty), from the neighbours among `part.entries` (which must hold every
-    /// entry that may be within reach of a row built). A list for the moving part of a field at rest elsewhere, whose other entries
-    /// have not moved since their positions were last recorded here (so only the built rows'
-    /// positions are).
+    /// entry that may be within reach of a row built). A list for the moving part of a field
+    /// at rest elsewhere: only the built rows' positions are recorded for the next check.
     pub fn rebuild_rows(
         &mut self,
         x: &[Vector3],
@@ -260,5 +259,61 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
             self.built_at = x.to_vec();
         }
         self.builds += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Spheres of radius 0.01 m on a jittered 0.021 m grid in a 30 x 30 patch.
+    fn patch() -> (Vec<Vector3>, Vec<Real>) {
+        let x: Vec<Vector3> = (0..900)
+            .map(|k| {
+                let (i, j) = ((k % 30) as Real, (k / 30) as Real);
+                let jitter = 0.0015 * ((k as Real * 1.7).sin());
+                Vector3::new(0.021 * i + jitter, 0.021 * j - jitter, 0.0)
+            })
+            .collect();
+        (x, vec![0.01; 900])
+    }
+
+    fn row(list: &NeighbourList, i: usize) -> &[u32] {
+        &list.index[list.offsets[i]..list.offsets[i + 1]]
+    }
+
+    #[test]
+    fn a_partial_build_gives_the_full_rows_of_its_part_and_keeps_histories() {
+        let (x, r) = patch();
+        let mut full = NeighbourList::<Vector3>::new(0.002);
+        full.rebuild(&x, &r, |_, _| false);
+        // Rows 100..160 and 400..430, from the entries 60..200 and 360..470 (all those within
+        // reach: the grid is 30 wide).
+        let rows = [100..160, 400..430];
+        let entries = [60..200, 360..470];
+        let mut part = NeighbourList::<Vector3>::new(0.002);
+        part.rebuild(&x, &r, |_, _| false);
+        let slot = part.offsets[120];
+        part.history[slot] = Vector3::new(1.0, 2.0, 3.0);
+        part.rebuild_rows(
+            &x,
+            &r,
+            |_, _| false,
+            Some(Part {
+                rows: &rows,
+                entries: &entries,
+            }),
+        );
+        for i in 0..x.len() {
+            if rows.iter().any(|g| g.contains(&i)) {
+                assert_eq!(row(&part, i), row(&full, i), "row {i}");
+                assert!(!row(&part, i).is_empty());
+            } else {
+                assert!(row(&part, i).is_empty(), "row {i} should be empty");
+            }
+        }
+        // The first slot of row 120 is the same pair as before: its history is kept.
+        assert_eq!(part.history[part.offsets[120]], Vector3::new(1.0, 2.0, 3.0));
+        assert_eq!(part.builds, 2);
     }
 }
