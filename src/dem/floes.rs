@@ -1583,42 +1583,18 @@ impl FloeSim {
             }
             return Ok(());
         };
-        let (time_s, step) = (self.time, self.steps);
-        if !b.x[index].sum().is_finite() {
-            return Err(Blowup::NotFinite {
-                body: "floe",
-                index,
-                quantity: "floe position",
-                time_s,
-                step,
-            });
-        }
-        if !b.l[index].sum().is_finite() {
-            return Err(Blowup::NotFinite {
-                body: "floe",
-                index,
-                quantity: "floe angular momentum",
-                time_s,
-                step,
-            });
-        }
-        if !b.v[index].sum().is_finite() {
-            return Err(Blowup::NotFinite {
-                body: "floe",
-                index,
-                quantity: "floe velocity",
-                time_s,
-                step,
-            });
-        }
-        Err(Blowup::Runaway {
-            body: "floe",
+        Err(Blowup::of(
+            "floe",
             index,
-            speed_mps: b.v[index].norm(),
-            limit_mps: RUNAWAY_SPEED_MPS,
-            time_s,
-            step,
-        })
+            &[
+                ("floe position", b.x[index]),
+                ("floe angular momentum", b.l[index]),
+                ("floe velocity", b.v[index]),
+            ],
+            b.v[index].norm(),
+            self.time,
+            self.steps,
+        ))
     }
 
     /// The time scales that bound the step for impacts up to `impact_speed_mps`, given the

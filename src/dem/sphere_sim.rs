@@ -48,6 +48,40 @@ pub enum Blowup {
     },
 }
 
+impl Blowup {
+    /// What went wrong with body `index` of kind `body` at step `step` (time `time_s`): the
+    /// first of `quantities` (name, vector) that is not finite, or else a runaway at `speed_mps`.
+    pub fn of(
+        body: &'static str,
+        index: usize,
+        quantities: &[(&'static str, Vector3)],
+        speed_mps: Real,
+        time_s: Real,
+        step: usize,
+    ) -> Self {
+        match quantities
+            .iter()
+            .find(|(_, v)| !v.iter().all(|c| c.is_finite()))
+        {
+            Some(&(quantity, _)) => Blowup::NotFinite {
+                body,
+                index,
+                quantity,
+                time_s,
+                step,
+            },
+            None => Blowup::Runaway {
+                body,
+                index,
+                speed_mps,
+                limit_mps: RUNAWAY_SPEED_MPS,
+                time_s,
+                step,
+            },
+        }
+    }
+}
+
 /// Speed above which a sphere is declared a runaway, m/s (no ice floe in a towing tank comes
 /// near it; a numerical instability passes it within a few steps).
 pub const RUNAWAY_SPEED_MPS: Real = 100.0;
@@ -223,32 +257,17 @@ impl SphereSim {
             }
             return Ok(());
         };
-        let (time_s, step) = (self.time, self.steps);
-        let quantity = if !s.x[index].iter().all(|c| c.is_finite()) {
-            Some("position")
-        } else if !s.v[index].iter().all(|c| c.is_finite()) {
-            Some("velocity")
-        } else if !s.w[index].iter().all(|c| c.is_finite()) {
-            Some("angular velocity")
-        } else {
-            None
-        };
-        Err(match quantity {
-            Some(quantity) => Blowup::NotFinite {
-                body: "sphere",
-                index,
-                quantity,
-                time_s,
-                step,
-            },
-            None => Blowup::Runaway {
-                body: "sphere",
-                index,
-                speed_mps: s.v[index].norm(),
-                limit_mps: RUNAWAY_SPEED_MPS,
-                time_s,
-                step,
-            },
-        })
+        Err(Blowup::of(
+            "sphere",
+            index,
+            &[
+                ("position", s.x[index]),
+                ("velocity", s.v[index]),
+                ("angular velocity", s.w[index]),
+            ],
+            s.v[index].norm(),
+            self.time,
+            self.steps,
+        ))
     }
 }
