@@ -140,7 +140,9 @@ pub struct FloeSim {
     pub sphere_body: Vec<u32>,
     /// Body-frame centre of each sphere.
     pub sphere_offset: Vec<Vector3>,
-    /// World state of the spheres (mass: the owning body's, for the effective mass).
+    /// World state of the spheres (mass: the owning body's, for the effective mass). Only
+    /// the spheres of floes that may touch something are posed every step; the others are
+    /// where their floe was when they were last posed (see [`Self::pose_floes`]).
     pub spheres: SphereSet,
     /// Materials and walls (gravity acts on the bodies, not here).
     pub interactions: SphereInteractions,
@@ -1186,9 +1188,9 @@ impl FloeSim {
         Some(near)
     }
 
-    /// Counts, for each active floe, the sphere contacts it shares with each other floe and
-    /// its spheres touching each wall (see [`ContactShares`]), and whether it touches
-    /// anything. Both counts of a pair are the same seen from either floe, so the pair
+    /// Counts, for each of the floes `floes` (ascending), the sphere contacts it shares with
+    /// each other floe and its spheres touching each wall (see [`ContactShares`]), and whether
+    /// it touches anything. Both counts of a pair are the same seen from either floe, so the pair
     /// forces stay exactly opposite.
     fn count_contacts(&mut self, floes: &[u32]) {
         let s = &self.spheres;
