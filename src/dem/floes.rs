@@ -142,7 +142,7 @@ pub struct FloeSim {
     pub sphere_offset: Vec<Vector3>,
     /// World state of the spheres (mass: the owning body's, for the effective mass). Only
     /// the spheres of floes that may touch something are posed every step; the others are
-    /// where their floe was when they were last posed (see [`Self::pose_floes`]).
+    /// where their floe was when they were last posed.
     pub spheres: SphereSet,
     /// Materials and walls (gravity acts on the bodies, not here).
     pub interactions: SphereInteractions,

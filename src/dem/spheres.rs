@@ -392,7 +392,7 @@ pub fn half_kick(s: &mut SphereSet, dt: Real) {
         });
 }
 
-/// Spheres found in a bad state by [`kick_check`]: the lowest index with a non-finite
+/// Spheres found in a bad state by [`kick_drift`]: the lowest index with a non-finite
 /// position (where a NaN starts: its neighbours' forces turn NaN one stage later), and the
 /// lowest index with a non-finite or runaway velocity.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -4,7 +4,7 @@
 //! built-in name), the line and column, the dotted key and what was expected:
 //! 1. TOML syntax;
 //! 2. types and ranges, while deserialising into [`Scene`] (unknown keys are refused);
-//! 3. rules that involve several keys ([`validate`]), such as probabilities that sum to 1.
+//! 3. rules that involve several keys (`validate`), such as probabilities that sum to 1.
 
 mod bounded;
 mod builtin;
