@@ -1,6 +1,7 @@
 //! The ship as a rigid body with six degrees of freedom, each fixed, prescribed or free
 //! (OpenFOAM's sixDoF keeps state, restraints and constraints apart; so does this module: the
-//! state is [`ShipState`], the body and its restoring and damping are [`ShipBody`], the modes come from the scene).
+//! state is [`ShipState`], the body with its restoring and damping is [`ShipBody`], the modes
+//! come from the scene).
 //!
 //! Frames: the hull mesh is in the body frame (x from the AP, z from the keel). The ship's
 //! pose in the tank frame is given by its centre of gravity G (tank coordinates) and the
