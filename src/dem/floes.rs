@@ -11,6 +11,7 @@
 //!    (fluid) forces;
 //! 6. second half kick, then the NaN and runaway checks.
 
+use std::borrow::Cow;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -974,12 +975,14 @@ impl FloeSim {
         let coasting = &self.coasting;
         // Per floe stepped: total force and torque, and the external part if evaluated
         // afresh. At an evaluation the coasting floes get their force for the next interval.
-        let which: Vec<u32> = if evaluate && self.coasting_n > 0 {
-            (0..bodies.len() as u32)
-                .filter(|&k| self.active[k as usize] || coasting[k as usize])
-                .collect()
+        let which: Cow<'_, [u32]> = if evaluate && self.coasting_n > 0 {
+            Cow::Owned(
+                (0..bodies.len() as u32)
+                    .filter(|&k| self.active[k as usize] || coasting[k as usize])
+                    .collect(),
+            )
         } else {
-            self.active_list.clone()
+            Cow::Borrowed(&self.active_list)
         };
         type Sum = (Vector3, Vector3, Option<(Vector3, Vector3)>);
         let sums: Vec<Sum> = which
@@ -1149,8 +1152,10 @@ impl FloeSim {
         let b = &self.bodies;
         let every = self.external_every.max(1);
         if self.steps.is_multiple_of(every) || self.hull_near.is_none() {
-            let fastest = (0..b.len())
-                .filter(|&k| self.active[k])
+            let fastest = self
+                .active_list
+                .iter()
+                .map(|&k| k as usize)
                 .map(|k| b.v[k].norm() + b.w[k].norm() * 0.5 * self.size[k].norm())
                 .fold(0.0, Real::max);
             let slack = 2.0 * (hull.max_point_speed() + fastest) * every as Real * self.dt;
@@ -1404,12 +1409,15 @@ impl FloeSim {
         seconds.time(Stage::BroadPhase, || {
             // Only the floes that moved since the last check: the active ones and those just
             // brought back from coasting.
-            let moved = || -> Vec<u32> {
+            let moved = || -> Cow<'_, [u32]> {
+                if self.moved_since_check.is_empty() {
+                    return Cow::Borrowed(&self.active_list);
+                }
                 let mut moved = self.active_list.clone();
                 moved.extend_from_slice(&self.moved_since_check);
                 moved.sort_unstable();
                 moved.dedup();
-                moved
+                Cow::Owned(moved)
             };
             let stale = self.list_stale
                 || match &self.plates {
