@@ -9,7 +9,7 @@ mod common;
 
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
-use packice::run::speed::{Prepared, run_speed};
+use packice::run::speed::{Prepared, SpeedRun, run_speed};
 use packice::scene;
 
 const SCENE: &str = r#"
@@ -69,15 +69,21 @@ tangential_restitution = 0.5
 model = "still"
 "#;
 
-#[test]
-fn ship_enters_the_ice_pushing_floes_without_passing_through_them() {
-    let loaded = scene::parse(SCENE, scene::SceneOrigin::Builtin("small-run")).unwrap();
+/// Sails the ship of the scene `text` (named `name`) at `speed` for `duration_s` (or until
+/// the bow leaves the ice): the run, and the number of floes the field was generated with.
+fn sail(text: &str, name: &'static str, speed: f64, duration_s: Option<f64>) -> (SpeedRun, usize) {
+    let loaded = scene::parse(text, scene::SceneOrigin::Builtin(name)).unwrap();
     let s = &loaded.scene;
     let hull = hull::from_scene(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
-    let n = field.floes.len();
     let prepared = Prepared::new(s, &hull, &field).unwrap();
-    let run = run_speed(s, &hull, &field, &prepared, 0.5, Some(1.2)).unwrap();
+    let run = run_speed(s, &hull, &field, &prepared, speed, duration_s).unwrap();
+    (run, field.floes.len())
+}
+
+#[test]
+fn ship_enters_the_ice_pushing_floes_without_passing_through_them() {
+    let (run, n) = sail(SCENE, "small-run", 0.5, Some(1.2));
     assert!((run.ice_mass_kg.0 - run.ice_mass_kg.1).abs() < 1e-12 * run.ice_mass_kg.0);
     let h = 0.02;
     println!(
@@ -173,13 +179,7 @@ fn channel_scene() -> String {
 
 #[test]
 fn a_pass_opens_a_channel_and_keeps_every_floe() {
-    let text = channel_scene();
-    let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-channel")).unwrap();
-    let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
-    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
-    let prepared = Prepared::new(s, &hull, &field).unwrap();
-    let run = run_speed(s, &hull, &field, &prepared, 0.8, None).unwrap();
+    let (run, generated) = sail(&channel_scene(), "small-channel", 0.8, None);
     let h = 0.03;
     let channel = run.channel.expect("the stern is in the ice at the end");
     println!(
@@ -187,7 +187,7 @@ fn a_pass_opens_a_channel_and_keeps_every_floe() {
         run.floes, run.steps, run.dt_s, run.wall_s, run.max_hull_overlap_m, run.ice_resistance_n
     );
     assert!(run.finished);
-    assert_eq!(run.floes, field.floes.len());
+    assert_eq!(run.floes, generated);
     let (m0, m1) = run.ice_mass_kg;
     assert!((m0 - m1).abs() < 1e-12 * m0);
     // No floe passes through the hull.
@@ -227,12 +227,7 @@ fn a_precision_target_ends_the_window_when_the_interval_is_narrow_enough() {
         "still",
     );
     let text = format!("{base}\n[resistance]\ntarget_ci95_fraction = 0.5\nmin_window_m = 0.4\n");
-    let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-precision")).unwrap();
-    let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
-    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
-    let prepared = Prepared::new(s, &hull, &field).unwrap();
-    let run = run_speed(s, &hull, &field, &prepared, 0.8, None).unwrap();
+    let (run, _) = sail(&text, "small-precision", 0.8, None);
     let r = run.ice_resistance_n.expect("a window");
     let (start, end) = run.window_s;
     // The bow leaves the ice at (2.0 + 4.0 - 1.95) / 0.8 s.
