@@ -146,7 +146,9 @@ pub fn plate_plate(a: &Plate, b: &Plate, r: Real) -> ([PlateContact; MAX_PLATE_C
             return none;
         }
     }
-    let mut found = [PlateContact::default(); 24];
+    // The deepest MAX_PLATE_CONTACTS candidates, in the order of their ids (candidates are
+    // tried in increasing id order, so keeping order is appending).
+    let mut out = [PlateContact::default(); MAX_PLATE_CONTACTS];
     let mut count = 0;
     let mut push = |id: u8, pa: Vector3, pb: Vector3, on_face: bool, face_normal: Vector3| {
         let d = pa - pb;
@@ -156,14 +158,33 @@ pub fn plate_plate(a: &Plate, b: &Plate, r: Real) -> ([PlateContact; MAX_PLATE_C
         }
         let dist = dist2.sqrt();
         let normal = if dist > 1e-12 { d / dist } else { face_normal };
-        found[count] = PlateContact {
+        let c = PlateContact {
             id,
             normal,
             overlap: reach - dist,
             point: 0.5 * (pa + pb),
             r_star: if on_face { r } else { 0.5 * r },
         };
-        count += 1;
+        if count < MAX_PLATE_CONTACTS {
+            out[count] = c;
+            count += 1;
+            return;
+        }
+        // Full: the new one (the highest id so far) replaces the shallowest kept one if it is
+        // deeper (ties go to the lower id, which is the kept one).
+        let (k, shallowest) = out
+            .iter()
+            .enumerate()
+            .min_by(|x, y| {
+                x.1.overlap
+                    .total_cmp(&y.1.overlap)
+                    .then(y.1.id.cmp(&x.1.id))
+            })
+            .expect("MAX_PLATE_CONTACTS > 0");
+        if c.overlap > shallowest.overlap {
+            out.copy_within(k + 1.., k);
+            out[MAX_PLATE_CONTACTS - 1] = c;
+        }
     };
     // Which side of each plate the other lies on, for cores that touch (dist 0).
     let side_b = if (a.c - b.c).dot(&b.n) >= 0.0 {
@@ -185,9 +206,31 @@ pub fn plate_plate(a: &Plate, b: &Plate, r: Real) -> ([PlateContact; MAX_PLATE_C
         let (q, inside) = a.closest(p);
         push(4 + k as u8, q, *p, inside, -side_a);
     }
+    // Edges as midpoint and half length: an edge pair whose midpoints are farther apart than
+    // the half lengths and the reach cannot touch (a margin keeps rounding from ever skipping
+    // one that would).
+    let edges = |p: &Plate, c: &[Vector3; 4]| {
+        [0, 1, 2, 3].map(|i| {
+            (
+                0.5 * (c[i] + c[(i + 1) % 4]),
+                if i % 2 == 0 { p.hx } else { p.hy },
+            )
+        })
+    };
+    let (ea, eb) = (edges(a, &ca), edges(b, &cb));
+    let b_radius = b.hx.hypot(b.hy);
+    let beyond = |d2: Real, reach_of: Real| d2 > (reach_of * (1.0 + 1e-9)).powi(2);
     for i in 0..4 {
+        let (mid_a, half_a) = ea[i];
+        if beyond((mid_a - b.c).norm_squared(), half_a + b_radius + reach) {
+            continue;
+        }
         let (p1, q1) = (ca[i], ca[(i + 1) % 4]);
         for j in 0..4 {
+            let (mid_b, half_b) = eb[j];
+            if beyond((mid_a - mid_b).norm_squared(), half_a + half_b + reach) {
+                continue;
+            }
             let (p2, q2) = (cb[j], cb[(j + 1) % 4]);
             let (e1, e2) = (q1 - p1, q2 - p2);
             let cross = e1.cross(&e2).norm();
@@ -206,15 +249,7 @@ pub fn plate_plate(a: &Plate, b: &Plate, r: Real) -> ([PlateContact; MAX_PLATE_C
             }
         }
     }
-    let found = &mut found[..count];
-    if found.len() > MAX_PLATE_CONTACTS {
-        found.sort_by(|x, y| y.overlap.total_cmp(&x.overlap).then(x.id.cmp(&y.id)));
-        found[..MAX_PLATE_CONTACTS].sort_by_key(|c| c.id);
-    }
-    let n = found.len().min(MAX_PLATE_CONTACTS);
-    let mut out = none.0;
-    out[..n].copy_from_slice(&found[..n]);
-    (out, n)
+    (out, count)
 }
 
 /// Tangential histories of the contacts of one plate pair, by candidate index.
