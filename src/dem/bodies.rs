@@ -168,22 +168,67 @@ pub fn drift(b: &mut BodySet, dt: Real, only: Option<&[u32]>) {
 /// `inertia` over `dt`: the new orientation and world angular velocity.
 pub fn free_rotation(q: Rotation, l: Vector3, inertia: Vector3, dt: Real) -> (Rotation, Vector3) {
     let mut lb = q.inverse_transform_vector(&l);
-    let mut q = q;
+    let mut q = q.into_inner();
     for (axis, tau) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
         let phi = tau * dt * lb[axis] / inertia[axis];
-        if phi == 0.0 {
-            continue;
+        if phi != 0.0 {
+            rotate_about_body_axis(&mut q, &mut lb, axis, phi);
         }
-        let unit = match axis {
-            0 => Vector3::x_axis(),
-            1 => Vector3::y_axis(),
-            _ => Vector3::z_axis(),
-        };
-        let r = Rotation::from_axis_angle(&unit, phi);
-        q *= r;
-        lb = r.inverse_transform_vector(&lb);
     }
-    let q = Rotation::new_normalize(q.into_inner());
+    let q = Rotation::new_normalize(q);
     let w = q.transform_vector(&lb.component_div(&inertia));
     (q, w)
+}
+
+/// Turns orientation `q` (body to world) by `phi` about its body axis `axis` (0, 1, 2 for x, y,
+/// z), and expresses the body-frame vector `lb` in the turned frame: q <- q r and lb <- r^-1 lb,
+/// r the rotation by `phi` about that axis. Written out per axis (r has one imaginary part):
+/// one sine and cosine of phi/2, no general quaternion products.
+fn rotate_about_body_axis(
+    q: &mut nalgebra::Quaternion<Real>,
+    lb: &mut Vector3,
+    axis: usize,
+    phi: Real,
+) {
+    let (s, c) = (0.5 * phi).sin_cos();
+    // Of the whole angle, for the vector.
+    let (sin, cos) = (2.0 * s * c, 1.0 - 2.0 * s * s);
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    // The two other axes, in right-handed order (axis, j, k).
+    let (j, k) = ((axis + 1) % 3, (axis + 2) % 3);
+    // q r: the scalar, the turned axis' part, and the two others mixed.
+    let v = [x, y, z];
+    let mut turned = [0.0; 3];
+    turned[axis] = w * s + c * v[axis];
+    turned[j] = c * v[j] + s * v[k];
+    turned[k] = c * v[k] - s * v[j];
+    *q = nalgebra::Quaternion::new(w * c - v[axis] * s, turned[0], turned[1], turned[2]);
+    // r^-1 lb: rotation by -phi in the (j, k) plane.
+    let (lj, lk) = (lb[j], lb[k]);
+    lb[j] = cos * lj + sin * lk;
+    lb[k] = cos * lk - sin * lj;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The written-out axis rotation against nalgebra's general quaternion algebra.
+    #[test]
+    fn axis_rotation_matches_the_general_quaternion_product() {
+        let q0 = Rotation::from_euler_angles(0.3, -1.1, 2.4).into_inner();
+        let lb0 = Vector3::new(0.7, -0.2, 1.3);
+        let units = [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()];
+        for (axis, unit) in units.iter().enumerate() {
+            for phi in [1e-6, 0.37, -2.9] {
+                let (mut q, mut lb) = (q0, lb0);
+                rotate_about_body_axis(&mut q, &mut lb, axis, phi);
+                let r = Rotation::from_axis_angle(unit, phi);
+                let q_ref = q0 * r.into_inner();
+                let lb_ref = r.inverse_transform_vector(&lb0);
+                assert!((q - q_ref).norm() < 1e-15, "axis {axis}, phi {phi}");
+                assert!((lb - lb_ref).norm() < 1e-14, "axis {axis}, phi {phi}");
+            }
+        }
+    }
 }
