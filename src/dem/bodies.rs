@@ -180,6 +180,21 @@ pub fn free_rotation(q: Rotation, l: Vector3, inertia: Vector3, dt: Real) -> (Ro
     (q, w)
 }
 
+/// sin and cos of `x`: by their Taylor series below 1e-3 rad, where the first omitted terms
+/// (x^7 / 5040, x^8 / 40320) are far below the last bit (a step turns a floe by ~1e-5 rad, and
+/// libm's general path costs several times more); by libm above.
+fn small_angle_sin_cos(x: Real) -> (Real, Real) {
+    if x.abs() < 1e-3 {
+        let x2 = x * x;
+        (
+            x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)),
+            1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)),
+        )
+    } else {
+        x.sin_cos()
+    }
+}
+
 /// Turns orientation `q` (body to world) by `phi` about its body axis `axis` (0, 1, 2 for x, y,
 /// z), and expresses the body-frame vector `lb` in the turned frame: q <- q r and lb <- r^-1 lb,
 /// r the rotation by `phi` about that axis. Written out per axis (r has one imaginary part):
@@ -190,7 +205,7 @@ fn rotate_about_body_axis(
     axis: usize,
     phi: Real,
 ) {
-    let (s, c) = (0.5 * phi).sin_cos();
+    let (s, c) = small_angle_sin_cos(0.5 * phi);
     // Of the whole angle, for the vector.
     let (sin, cos) = (2.0 * s * c, 1.0 - 2.0 * s * s);
     let (w, x, y, z) = (q.w, q.i, q.j, q.k);
@@ -212,6 +227,18 @@ fn rotate_about_body_axis(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn small_angle_sin_cos_is_libm_to_the_last_bits() {
+        for x in [0.0, 1e-12, -3e-7, 2.5e-5, -4e-4, 9.99e-4, 1e-3, 0.5] {
+            let ((s, c), (s_ref, c_ref)) = (small_angle_sin_cos(x), (x as Real).sin_cos());
+            assert!(
+                (s - s_ref).abs() <= 2.0 * Real::EPSILON * s_ref.abs(),
+                "sin {x}"
+            );
+            assert!((c - c_ref).abs() <= 2.0 * Real::EPSILON, "cos {x}");
+        }
+    }
 
     /// The written-out axis rotation against nalgebra's general quaternion algebra.
     #[test]
