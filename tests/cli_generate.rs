@@ -129,10 +129,7 @@ fn a_scene_asking_for_an_unstable_step_is_refused_with_the_limit() {
             .stdout,
     )
     .unwrap();
-    let scene = scene.replace(
-        "dt_safety_factor = 0.2",
-        "dt_safety_factor = 0.2\ndt_s = 1e-3",
-    );
+    let scene = scene.replace("[time]\n", "[time]\ndt_s = 1e-3\n");
     assert!(scene.contains("dt_s = 1e-3"));
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("coarse.toml");

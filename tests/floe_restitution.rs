@@ -3,7 +3,8 @@
 //! the e of one contact. Each of the N parallel contacts damps with m*/N, so the floe bounces
 //! with e = 0.5 within 2 %, for composite floes and rounded plates, against another floe, a
 //! wall and a triangle mesh (the hull path). Without the sharing, the composite face-on impact
-//! rebounded with 0.26.
+//! rebounded with 0.26. The same holds at the automatic step each built-in scene takes for its
+//! floe model (a step of a hundredth of the contact elsewhere here).
 
 mod common;
 use common::*;
@@ -106,5 +107,51 @@ fn flat_landing_on_a_triangle_mesh_rebounds_with_e() {
         let mut sim = b.build(inter(vec![]), Vector3::zeros(), Some(collider), 0.002, 2e-6);
         sim.run(20_000).unwrap();
         assert_e("flat on a mesh", model, sim.bodies.v[0].z / 0.5);
+    }
+}
+
+#[test]
+fn rebounds_with_e_at_the_scenes_automatic_steps() {
+    for (scene, model, safety) in shipped_steps() {
+        let mut b = FloeSimBuilder::new().model(model);
+        for (x, v) in [(-0.0505, 0.25), (0.0505, -0.25)] {
+            b.floe(
+                Vector3::new(x, 0.0, 0.0),
+                Rotation::identity(),
+                Vector3::new(v, 0.0, 0.0),
+                Vector3::zeros(),
+                SIZE,
+                917.0,
+            );
+        }
+        let mut sim = b.build(inter(vec![]), Vector3::zeros(), None, 0.002, 1e-6);
+        sim.dt = sim.step_limits(2e8, 0.3, 0.5).automatic(safety);
+        sim.run((0.04 / sim.dt) as usize).unwrap();
+        let e = (sim.bodies.v[1].x - sim.bodies.v[0].x) / 0.5;
+        assert_e(
+            &format!("{scene}, floe-floe, dt {:.2e} s", sim.dt),
+            model,
+            e,
+        );
+
+        let mut b = FloeSimBuilder::new().model(model);
+        b.floe(
+            Vector3::new(0.0, 0.0, 0.0105),
+            Rotation::identity(),
+            Vector3::new(0.0, 0.0, -0.5),
+            Vector3::zeros(),
+            SIZE,
+            917.0,
+        );
+        let floor = Wall::open_box(Point3::new(-1.0, -1.0, 0.0), Point3::new(1.0, 1.0, 1.0));
+        let mut sim = b.build(inter(floor), Vector3::zeros(), None, 0.002, 1e-6);
+        sim.dt = sim.step_limits(2e8, 0.3, 0.5).automatic(safety);
+        sim.run((0.04 / sim.dt) as usize).unwrap();
+        let e = sim.bodies.v[0].z / 0.5;
+        assert_e(
+            &format!("{scene}, flat on a wall, dt {:.2e} s", sim.dt),
+            model,
+            e,
+        );
     }
 }

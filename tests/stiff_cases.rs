@@ -1,5 +1,6 @@
-//! Stiff and extreme cases run stably with the automatic step (0.2 of the limit from the
-//! Rayleigh time and the shortest Hertz contact): full-scale ice stiffness (E = 9 GPa), an impact
+//! Stiff and extreme cases run stably with the automatic step (the limit from the Rayleigh
+//! time and the shortest Hertz contact, times the safety factor of the built-in scene that
+//! uses the floe model: each case runs for both models at their scenes' steps): full-scale ice stiffness (E = 9 GPa), an impact
 //! at 5 m/s, floes 5 mm thick, and a 60 % field compacted by a moving wall to 85 %. In each case
 //! no state turns NaN or runs away; the impacts lose kinetic energy and overlap by less than a
 //! fifth of the thickness (2 % at 9 GPa); in the compaction, which jams a dry field, no sphere
@@ -41,10 +42,11 @@ fn slab(lx: Real, ly: Real, lz: Real) -> HullMesh {
     .to_mesh()
 }
 
-/// Runs `seconds` with the automatic step, returning the largest overlap seen.
-fn run_stably(sim: &mut FloeSim, e: Real, v_max: Real, seconds: Real) -> Real {
+/// Runs `seconds` with the automatic step of safety factor `safety`, returning the largest
+/// overlap seen.
+fn run_stably(sim: &mut FloeSim, e: Real, v_max: Real, seconds: Real, safety: Real) -> Real {
     let limits = sim.step_limits(e, 0.3, v_max);
-    sim.dt = limits.automatic(0.2);
+    sim.dt = limits.automatic(safety);
     let mut max_overlap: Real = 0.0;
     for _ in 0..(seconds / sim.dt) as usize {
         sim.step().unwrap_or_else(|e| panic!("blew up: {e}"));
@@ -57,123 +59,136 @@ fn run_stably(sim: &mut FloeSim, e: Real, v_max: Real, seconds: Real) -> Real {
 
 #[test]
 fn full_scale_stiffness_9_gpa_head_on_impact() {
-    let e = 9e9;
-    let size = Vector3::new(0.1, 0.1, 0.02);
-    let mut b = FloeSimBuilder::new();
-    b.floe(
-        Vector3::new(-0.0505, 0.0, 0.0),
-        Rotation::identity(),
-        Vector3::new(0.5, 0.0, 0.0),
-        Vector3::zeros(),
-        size,
-        917.0,
-    );
-    b.floe(
-        Vector3::new(0.0505, 0.01, 0.0),
-        Rotation::identity(),
-        Vector3::new(-0.5, 0.0, 0.0),
-        Vector3::zeros(),
-        size,
-        917.0,
-    );
-    let mut sim = b.build(interactions(e, vec![]), Vector3::zeros(), None, 0.002, 1e-6);
-    let ke0 = sim.kinetic_energy();
-    let overlap = run_stably(&mut sim, e, 1.0, 0.05);
-    let ke1 = sim.kinetic_energy();
-    assert!(ke1 < ke0, "kinetic energy grew: {ke0} -> {ke1}");
-    assert!(sim.bodies.v[1].x > sim.bodies.v[0].x, "the floes rebound");
-    assert!(overlap < 0.02 * 0.02, "overlap {overlap} m");
-}
-
-#[test]
-fn impact_at_5_mps_on_a_rigid_wall() {
-    let e = 2e8;
-    let size = Vector3::new(0.1, 0.075, 0.02);
-    let mut b = FloeSimBuilder::new();
-    b.floe(
-        Vector3::new(-0.06, 0.0, 0.0),
-        Rotation::from_axis_angle(&Vector3::z_axis(), 0.3),
-        Vector3::new(5.0, 0.0, 0.0),
-        Vector3::zeros(),
-        size,
-        917.0,
-    );
-    let wall = MeshCollider::new(
-        &slab(0.2, 1.0, 1.0),
-        Pose::from_parts(Vector3::new(0.0, 0.0, -0.5).into(), Rotation::identity()),
-        pair(ice(e), RIGID, 0.4),
-    )
-    .unwrap();
-    let mut sim = b.build(
-        interactions(e, vec![]),
-        Vector3::zeros(),
-        Some(wall),
-        0.002,
-        1e-6,
-    );
-    let ke0 = sim.kinetic_energy();
-    let overlap = run_stably(&mut sim, e, 5.0, 0.05);
-    assert!(
-        sim.bodies.v[0].x < 0.0,
-        "the floe rebounds: v = {:?}",
-        sim.bodies.v[0]
-    );
-    assert!(sim.kinetic_energy() < ke0);
-    assert!(overlap < 0.2 * 0.02, "overlap {overlap} m");
-}
-
-#[test]
-fn floes_5_mm_thick_collide_stably() {
-    let e = 2e8;
-    let h = 0.005;
-    let size = Vector3::new(0.05, 0.04, h);
-    let mut b = FloeSimBuilder::new();
-    for k in 0..24 {
-        let (i, j) = (k % 6, k / 6);
-        let x = Vector3::new(
-            0.06 * i as Real,
-            0.06 * j as Real,
-            0.5 * h + 0.002 * (k % 2) as Real,
-        );
-        let v = Vector3::new(
-            ((k * 7) % 5) as Real * 0.2 - 0.4,
-            ((k * 3) % 5) as Real * 0.2 - 0.4,
-            0.0,
-        );
+    for (scene, model, safety) in shipped_steps() {
+        let e = 9e9;
+        let size = Vector3::new(0.1, 0.1, 0.02);
+        let mut b = FloeSimBuilder::new().model(model);
         b.floe(
-            x,
-            Rotation::from_axis_angle(&Vector3::z_axis(), 0.4 * k as Real),
-            v,
+            Vector3::new(-0.0505, 0.0, 0.0),
+            Rotation::identity(),
+            Vector3::new(0.5, 0.0, 0.0),
             Vector3::zeros(),
             size,
             917.0,
         );
+        b.floe(
+            Vector3::new(0.0505, 0.01, 0.0),
+            Rotation::identity(),
+            Vector3::new(-0.5, 0.0, 0.0),
+            Vector3::zeros(),
+            size,
+            917.0,
+        );
+        let mut sim = b.build(interactions(e, vec![]), Vector3::zeros(), None, 0.002, 1e-6);
+        let ke0 = sim.kinetic_energy();
+        let overlap = run_stably(&mut sim, e, 1.0, 0.05, safety);
+        let ke1 = sim.kinetic_energy();
+        assert!(ke1 < ke0, "{scene}: kinetic energy grew: {ke0} -> {ke1}");
+        assert!(
+            sim.bodies.v[1].x > sim.bodies.v[0].x,
+            "{scene}: the floes rebound"
+        );
+        assert!(overlap < 0.02 * 0.02, "{scene}: overlap {overlap} m");
     }
-    let walls = Wall::open_box(Point3::new(-0.1, -0.1, 0.0), Point3::new(0.4, 0.3, 0.2));
-    let mut sim = b.build(
-        interactions(e, walls),
-        Vector3::new(0.0, 0.0, -9.81),
-        None,
-        0.001,
-        1e-6,
-    );
-    let ke0 = sim.kinetic_energy();
-    let overlap = run_stably(&mut sim, e, 1.0, 0.3);
-    assert!(sim.kinetic_energy() < ke0);
-    assert!(overlap < 0.2 * h, "overlap {overlap} m");
+}
+
+#[test]
+fn impact_at_5_mps_on_a_rigid_wall() {
+    for (scene, model, safety) in shipped_steps() {
+        let e = 2e8;
+        let size = Vector3::new(0.1, 0.075, 0.02);
+        let mut b = FloeSimBuilder::new().model(model);
+        b.floe(
+            Vector3::new(-0.06, 0.0, 0.0),
+            Rotation::from_axis_angle(&Vector3::z_axis(), 0.3),
+            Vector3::new(5.0, 0.0, 0.0),
+            Vector3::zeros(),
+            size,
+            917.0,
+        );
+        let wall = MeshCollider::new(
+            &slab(0.2, 1.0, 1.0),
+            Pose::from_parts(Vector3::new(0.0, 0.0, -0.5).into(), Rotation::identity()),
+            pair(ice(e), RIGID, 0.4),
+        )
+        .unwrap();
+        let mut sim = b.build(
+            interactions(e, vec![]),
+            Vector3::zeros(),
+            Some(wall),
+            0.002,
+            1e-6,
+        );
+        let ke0 = sim.kinetic_energy();
+        let overlap = run_stably(&mut sim, e, 5.0, 0.05, safety);
+        assert!(
+            sim.bodies.v[0].x < 0.0,
+            "{scene}: the floe rebounds: v = {:?}",
+            sim.bodies.v[0]
+        );
+        assert!(sim.kinetic_energy() < ke0, "{scene}");
+        assert!(overlap < 0.2 * 0.02, "{scene}: overlap {overlap} m");
+    }
+}
+
+#[test]
+fn floes_5_mm_thick_collide_stably() {
+    for (scene, model, safety) in shipped_steps() {
+        let e = 2e8;
+        let h = 0.005;
+        let size = Vector3::new(0.05, 0.04, h);
+        let mut b = FloeSimBuilder::new().model(model);
+        for k in 0..24 {
+            let (i, j) = (k % 6, k / 6);
+            let x = Vector3::new(
+                0.06 * i as Real,
+                0.06 * j as Real,
+                0.5 * h + 0.002 * (k % 2) as Real,
+            );
+            let v = Vector3::new(
+                ((k * 7) % 5) as Real * 0.2 - 0.4,
+                ((k * 3) % 5) as Real * 0.2 - 0.4,
+                0.0,
+            );
+            b.floe(
+                x,
+                Rotation::from_axis_angle(&Vector3::z_axis(), 0.4 * k as Real),
+                v,
+                Vector3::zeros(),
+                size,
+                917.0,
+            );
+        }
+        let walls = Wall::open_box(Point3::new(-0.1, -0.1, 0.0), Point3::new(0.4, 0.3, 0.2));
+        let mut sim = b.build(
+            interactions(e, walls),
+            Vector3::new(0.0, 0.0, -9.81),
+            None,
+            0.001,
+            1e-6,
+        );
+        let ke0 = sim.kinetic_energy();
+        let overlap = run_stably(&mut sim, e, 1.0, 0.3, safety);
+        assert!(sim.kinetic_energy() < ke0, "{scene}");
+        assert!(overlap < 0.2 * h, "{scene}: overlap {overlap} m");
+    }
 }
 
 #[test]
 fn a_60_percent_field_compacted_by_a_moving_wall_to_85_percent() {
-    compact_to_85_percent(FloeModel::Composite);
+    compact_to_85_percent("paper-c60");
 }
 
 #[test]
 fn a_60_percent_field_of_rounded_plates_compacted_to_85_percent() {
-    compact_to_85_percent(FloeModel::RoundedPlate);
+    compact_to_85_percent("quick");
 }
 
-fn compact_to_85_percent(model: FloeModel) {
+fn compact_to_85_percent(scene: &str) {
+    let (_, model, safety) = shipped_steps()
+        .into_iter()
+        .find(|s| s.0 == scene)
+        .expect("a built-in scene");
     let e = 2e8;
     let h = 0.02;
     let (lx, ly) = (1.2, 0.6);
@@ -230,7 +245,7 @@ fn compact_to_85_percent(model: FloeModel) {
         1e-6,
     );
     let limits = sim.step_limits(e, 0.3, speed);
-    sim.dt = limits.automatic(0.2);
+    sim.dt = limits.automatic(safety);
     // Compact until the open area is ice_area / 0.85.
     let target_length = ice_area / 0.85 / ly;
     let travel = lx - target_length;

@@ -147,3 +147,20 @@ pub fn assert_meshes_valid(paths: &[&std::path::Path]) -> Vec<serde_json::Value>
         .map(|line| serde_json::from_str(line).expect("the script's JSON report"))
         .collect()
 }
+
+/// Each built-in scene's floe model with the safety factor of its automatic step
+/// (`time.dt_safety_factor`): the stiff and restitution tests run every model at the step the
+/// scenes that use it take.
+pub fn shipped_steps() -> Vec<(&'static str, packice::dem::floes::FloeModel, Real)> {
+    ["paper-c60", "quick"]
+        .into_iter()
+        .map(|name| {
+            let s = packice::scene::load(name).expect("built-in scene").scene;
+            (
+                name,
+                packice::run::world::floe_model(&s),
+                s.time.dt_safety_factor.get(),
+            )
+        })
+        .collect()
+}
