@@ -24,7 +24,7 @@ use super::counters::{Stage, StageSeconds};
 use super::footprints::{FloeGrid, Footprint};
 use super::hull_contact::{MeshCollider, MeshForces, add_mesh_forces};
 use super::neighbours::{NeighbourList, Part};
-use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateHistory, plate_plate};
+use super::plate_contact::{MAX_PLATE_CONTACTS, Plate, PlateContact, PlateHistory, plate_plate};
 use super::slices::disjoint_mut;
 use super::sphere_sim::{Blowup, RUNAWAY_SPEED_MPS, SNAPSHOT_EVERY};
 use super::spheres::{
@@ -1303,12 +1303,13 @@ impl FloeSim {
                 let r = 0.5 * size[i].z;
                 let (xi, vi, wi, mi) = (b.x[i], b.v[i], b.w[i], b.mass[i]);
                 let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+                let mut contacts = [PlateContact::default(); MAX_PLATE_CONTACTS];
                 for (slot, &j) in row.iter_mut().zip(&index[offsets[i]..offsets[i + 1]]) {
                     let j = j as usize;
-                    let (contacts, n) = if boxes_meet(i, j) {
-                        plate_plate(&pi, &plate(j), r.max(0.5 * size[j].z))
+                    let n = if boxes_meet(i, j) {
+                        plate_plate(&pi, &plate(j), r.max(0.5 * size[j].z), &mut contacts)
                     } else {
-                        Default::default()
+                        0
                     };
                     if n == 0 {
                         if !slot.is_empty() {

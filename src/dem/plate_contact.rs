@@ -132,23 +132,28 @@ pub const MAX_PLATE_CONTACTS: usize = 8;
 const PARALLEL_SINE: Real = 1e-3;
 
 /// The contacts of plate `a` with plate `b` (sweep radius `r` each), at most
-/// [`MAX_PLATE_CONTACTS`] (the deepest first when there are more).
-pub fn plate_plate(a: &Plate, b: &Plate, r: Real) -> ([PlateContact; MAX_PLATE_CONTACTS], usize) {
+/// [`MAX_PLATE_CONTACTS`] (the deepest when there are more), written to the front of `out` in
+/// the order of their ids; returns how many.
+pub fn plate_plate(
+    a: &Plate,
+    b: &Plate,
+    r: Real,
+    out: &mut [PlateContact; MAX_PLATE_CONTACTS],
+) -> usize {
     let reach = 2.0 * r;
-    let none = ([PlateContact::default(); MAX_PLATE_CONTACTS], 0);
-    // Separating axes of the two faces: cores farther apart than 2r along one of them cannot
-    // touch (a quick, exact-in-one-direction rejection before the candidates).
+    // Separating axes of the two cores: cores farther apart than 2r along one of them cannot
+    // touch (a quick, exact-in-one-direction rejection before the candidates; most pairs of
+    // a neighbour list end here). In-plane axes first: level floes lie side by side.
     let d = b.c - a.c;
     let radius =
         |p: &Plate, axis: &Vector3| p.hx * p.u.dot(axis).abs() + p.hy * p.v.dot(axis).abs();
-    for axis in [a.n, b.n, a.u, a.v, b.u, b.v] {
+    for axis in [a.u, a.v, b.u, b.v, a.n, b.n] {
         if d.dot(&axis).abs() - radius(a, &axis) - radius(b, &axis) >= reach {
-            return none;
+            return 0;
         }
     }
     // The deepest MAX_PLATE_CONTACTS candidates, in the order of their ids (candidates are
     // tried in increasing id order, so keeping order is appending).
-    let mut out = [PlateContact::default(); MAX_PLATE_CONTACTS];
     let mut count = 0;
     let mut push = |id: u8, pa: Vector3, pb: Vector3, on_face: bool, face_normal: Vector3| {
         let d = pa - pb;
@@ -249,7 +254,7 @@ pub fn plate_plate(a: &Plate, b: &Plate, r: Real) -> ([PlateContact; MAX_PLATE_C
             }
         }
     }
-    (out, count)
+    count
 }
 
 /// Tangential histories of the contacts of one plate pair, by candidate index.
@@ -301,7 +306,8 @@ mod tests {
         let below = flat(Vector3::zeros(), 0.3, 0.3, 2.0 * r);
         // 2r - 1 mm apart: overlap 1 mm.
         let above = flat(Vector3::new(0.0, 0.0, 2.0 * r - 0.001), 0.1, 0.1, 2.0 * r);
-        let (c, n) = plate_plate(&above, &below, r);
+        let mut c = [PlateContact::default(); MAX_PLATE_CONTACTS];
+        let n = plate_plate(&above, &below, r, &mut c);
         assert_eq!(n, 4);
         for c in &c[..n] {
             assert!(c.id < 4);
@@ -322,7 +328,8 @@ mod tests {
             0.1,
             2.0 * r,
         );
-        let (c, n) = plate_plate(&a, &b, r);
+        let mut c = [PlateContact::default(); MAX_PLATE_CONTACTS];
+        let n = plate_plate(&a, &b, r, &mut c);
         assert!(n >= 2, "{n} contacts");
         for c in &c[..n] {
             assert!((c.normal + Vector3::x()).norm() < 1e-9, "{c:?}");
@@ -340,7 +347,8 @@ mod tests {
             [Vector3::y(), Vector3::z(), Vector3::x()],
             Vector3::new(0.1, 0.1, 2.0 * r),
         );
-        let (c, n) = plate_plate(&a, &b, r);
+        let mut c = [PlateContact::default(); MAX_PLATE_CONTACTS];
+        let n = plate_plate(&a, &b, r, &mut c);
         assert!(n >= 1);
         let deepest = c[..n]
             .iter()
@@ -355,6 +363,7 @@ mod tests {
         let r = 0.01;
         let a = flat(Vector3::zeros(), 0.1, 0.1, 2.0 * r);
         let b = flat(Vector3::new(0.2, 0.0, 0.0), 0.1, 0.1, 2.0 * r);
-        assert_eq!(plate_plate(&a, &b, r).1, 0);
+        let mut c = [PlateContact::default(); MAX_PLATE_CONTACTS];
+        assert_eq!(plate_plate(&a, &b, r, &mut c), 0);
     }
 }
