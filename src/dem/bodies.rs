@@ -169,12 +169,23 @@ pub fn drift(b: &mut BodySet, dt: Real, only: Option<&[u32]>) {
 pub fn free_rotation(q: Rotation, l: Vector3, inertia: Vector3, dt: Real) -> (Rotation, Vector3) {
     let mut lb = q.inverse_transform_vector(&l);
     let mut q = q.into_inner();
-    for (axis, tau) in [(0, 0.5), (1, 0.5), (2, 1.0), (1, 0.5), (0, 0.5)] {
-        let phi = tau * dt * lb[axis] / inertia[axis];
+    // One sub-rotation per axis (a constant, so that the code for each is straight-line).
+    fn turn<const AXIS: usize>(
+        q: &mut nalgebra::Quaternion<Real>,
+        lb: &mut Vector3,
+        inertia: &Vector3,
+        tau_dt: Real,
+    ) {
+        let phi = tau_dt * lb[AXIS] / inertia[AXIS];
         if phi != 0.0 {
-            rotate_about_body_axis(&mut q, &mut lb, axis, phi);
+            rotate_about_body_axis::<AXIS>(q, lb, phi);
         }
     }
+    turn::<0>(&mut q, &mut lb, &inertia, 0.5 * dt);
+    turn::<1>(&mut q, &mut lb, &inertia, 0.5 * dt);
+    turn::<2>(&mut q, &mut lb, &inertia, dt);
+    turn::<1>(&mut q, &mut lb, &inertia, 0.5 * dt);
+    turn::<0>(&mut q, &mut lb, &inertia, 0.5 * dt);
     let q = Rotation::new_normalize(q);
     let w = q.transform_vector(&lb.component_div(&inertia));
     (q, w)
@@ -199,12 +210,12 @@ fn small_angle_sin_cos(x: Real) -> (Real, Real) {
 /// z), and expresses the body-frame vector `lb` in the turned frame: q <- q r and lb <- r^-1 lb,
 /// r the rotation by `phi` about that axis. Written out per axis (r has one imaginary part):
 /// one sine and cosine of phi/2, no general quaternion products.
-fn rotate_about_body_axis(
+fn rotate_about_body_axis<const AXIS: usize>(
     q: &mut nalgebra::Quaternion<Real>,
     lb: &mut Vector3,
-    axis: usize,
     phi: Real,
 ) {
+    let axis = AXIS;
     let (s, c) = small_angle_sin_cos(0.5 * phi);
     // Of the whole angle, for the vector.
     let (sin, cos) = (2.0 * s * c, 1.0 - 2.0 * s * s);
@@ -249,7 +260,11 @@ mod tests {
         for (axis, unit) in units.iter().enumerate() {
             for phi in [1e-6, 0.37, -2.9] {
                 let (mut q, mut lb) = (q0, lb0);
-                rotate_about_body_axis(&mut q, &mut lb, axis, phi);
+                match axis {
+                    0 => rotate_about_body_axis::<0>(&mut q, &mut lb, phi),
+                    1 => rotate_about_body_axis::<1>(&mut q, &mut lb, phi),
+                    _ => rotate_about_body_axis::<2>(&mut q, &mut lb, phi),
+                }
                 let r = Rotation::from_axis_angle(unit, phi);
                 let q_ref = q0 * r.into_inner();
                 let lb_ref = r.inverse_transform_vector(&lb0);
