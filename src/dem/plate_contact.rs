@@ -291,6 +291,7 @@ impl PlateHistory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Rotation;
 
     fn flat(c: Vector3, a: Real, b: Real, h: Real) -> Plate {
         Plate::new(
@@ -356,6 +357,52 @@ mod tests {
             .unwrap();
         assert!((deepest.overlap - 0.001).abs() < 1e-9, "{deepest:?}");
         assert!((deepest.normal + Vector3::z()).norm() < 1e-9);
+    }
+
+    #[test]
+    fn with_more_candidates_than_kept_the_deepest_are_kept_in_id_order() {
+        // Two equal plates stacked, one turned by 0.1 rad: 8 corners over the other's rim and
+        // 8 crossing rims, 16 candidates for 8 places.
+        let r = 0.01;
+        let below = flat(Vector3::zeros(), 0.1, 0.1, 2.0 * r);
+        let turn = Rotation::from_axis_angle(&Vector3::z_axis(), 0.1);
+        let above = Plate::new(
+            Vector3::new(0.001, -0.002, 2.0 * r - 0.001),
+            [turn * Vector3::x(), turn * Vector3::y(), Vector3::z()],
+            Vector3::new(0.1, 0.1, 2.0 * r),
+        );
+        // Every candidate's overlap, by id, the long way.
+        let mut all: Vec<(u8, Real)> = Vec::new();
+        let (ca, cb) = (above.corners(), below.corners());
+        for k in 0..4 {
+            let d = (ca[k] - below.closest(&ca[k]).0).norm();
+            all.push((k as u8, 2.0 * r - d));
+            let d = (cb[k] - above.closest(&cb[k]).0).norm();
+            all.push((4 + k as u8, 2.0 * r - d));
+        }
+        for i in 0..4 {
+            for j in 0..4 {
+                let (s, t, pa, pb) =
+                    closest_on_segments(&ca[i], &ca[(i + 1) % 4], &cb[j], &cb[(j + 1) % 4]);
+                if s > 0.0 && s < 1.0 && t > 0.0 && t < 1.0 {
+                    all.push((8 + (4 * i + j) as u8, 2.0 * r - (pa - pb).norm()));
+                }
+            }
+        }
+        all.retain(|c| c.1 > 0.0);
+        assert!(all.len() > MAX_PLATE_CONTACTS, "{} candidates", all.len());
+        all.sort_by(|x, y| y.1.total_cmp(&x.1).then(x.0.cmp(&y.0)));
+        let mut deepest: Vec<u8> = all[..MAX_PLATE_CONTACTS].iter().map(|c| c.0).collect();
+        deepest.sort_unstable();
+        let mut c = [PlateContact::default(); MAX_PLATE_CONTACTS];
+        let n = plate_plate(&above, &below, r, &mut c);
+        assert_eq!(n, MAX_PLATE_CONTACTS);
+        let kept: Vec<u8> = c.iter().map(|c| c.id).collect();
+        assert_eq!(kept, deepest);
+        // The case is one where the first eight candidates tried are not the deepest.
+        let mut first: Vec<u8> = all.iter().map(|c| c.0).collect();
+        first.sort_unstable();
+        assert_ne!(first[..MAX_PLATE_CONTACTS], deepest[..]);
     }
 
     #[test]
