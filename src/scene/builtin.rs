@@ -20,7 +20,7 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
     },
     BuiltinScene {
         name: "quick",
-        summary: "the same physics on a 6 m x 3.5 m ice field, for runs of about a minute",
+        summary: "the same physics on a 6 m x 3.5 m ice field, rounded plates at twice the step: four speeds in about 6 minutes",
         toml: include_str!("builtin/quick.toml"),
     },
 ];
