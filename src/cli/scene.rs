@@ -3,12 +3,12 @@
 use anyhow::{Result, bail};
 use clap::Subcommand;
 
-use packice::scene::{BUILTIN_SCENES, builtin};
+use packice::scene::{BUILTIN_SCENES, SceneOrigin, builtin, parse};
 
 /// Built-in scenes.
 #[derive(Subcommand)]
 pub enum Command {
-    /// List the built-in scenes with a line on each.
+    /// List the built-in scenes with their descriptions.
     List,
     /// Print a built-in scene's TOML (redirect it to a file to make your own scene).
     Show {
@@ -21,7 +21,8 @@ pub fn run(cmd: Command) -> Result<()> {
     match cmd {
         Command::List => {
             for b in BUILTIN_SCENES {
-                println!("{:<12} {}", b.name, b.summary);
+                let scene = parse(b.toml, SceneOrigin::Builtin(b.name))?.scene;
+                println!("{:<12} {}", b.name, scene.description);
             }
         }
         Command::Show { name } => match builtin(&name) {
