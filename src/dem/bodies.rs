@@ -206,7 +206,7 @@ fn small_angle_sin_cos(x: Real) -> (Real, Real) {
     }
 }
 
-/// Turns orientation `q` (body to world) by `phi` about its body axis `axis` (0, 1, 2 for x, y,
+/// Turns orientation `q` (body to world) by `phi` about its body axis `AXIS` (0, 1, 2 for x, y,
 /// z), and expresses the body-frame vector `lb` in the turned frame: q <- q r and lb <- r^-1 lb,
 /// r the rotation by `phi` about that axis. Written out per axis (r has one imaginary part):
 /// one sine and cosine of phi/2, no general quaternion products.
