@@ -164,9 +164,14 @@ fn packice_run_writes_the_time_series_and_the_summary() {
 }
 
 /// The short ship through a 2.4 m x 1.4 m field of 0.1 m floes at 60 %, in the potential
-/// flow, until its bow leaves the ice: the track behind it is clear.
+/// flow, until its bow leaves the ice, at the step `quick` takes for rounded plates: the
+/// track behind it is clear.
 fn channel_scene() -> String {
-    common::short_ship_scene(
+    let (_, _, safety) = common::shipped_steps()
+        .into_iter()
+        .find(|s| s.0 == "quick")
+        .expect("a built-in scene");
+    let scene = common::short_ship_scene(
         "small-channel",
         11,
         1.4,
@@ -174,7 +179,8 @@ fn channel_scene() -> String {
         0.6,
         "rounded_plate",
         "potential",
-    )
+    );
+    format!("{scene}\n[time]\ndt_safety_factor = {safety}\n")
 }
 
 #[test]
