@@ -249,3 +249,42 @@ fn a_precision_target_ends_the_window_when_the_interval_is_narrow_enough() {
     let last = run.samples.last().unwrap();
     assert!((last.t_s - end).abs() < 1e-9);
 }
+
+#[test]
+fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("small.toml");
+    std::fs::write(&scene_path, SCENE).unwrap();
+    let first_frame = |seed: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
+            .current_dir(dir.path())
+            .args(["run", "small.toml", "--duration", "0.01", "--quiet"])
+            .args(["--seed", seed])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let folder = dir.path().join(format!("run-small-run-seed{seed}"));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
+                .unwrap();
+        assert_eq!(summary["seed"].as_u64(), Some(seed.parse().unwrap()));
+        let manifest = std::fs::read_to_string(folder.join("run.json")).unwrap();
+        assert!(
+            manifest.contains(&format!("\"seed\": {seed}")),
+            "{manifest}"
+        );
+        std::fs::read_to_string(folder.join("frames/U0.500/floes_0000.vtp")).unwrap()
+    };
+    assert_ne!(first_frame("7"), first_frame("8"), "two seeds, one field");
+    // A resumed run keeps the seed it started with: --seed is refused with --resume.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
+        .current_dir(dir.path())
+        .args(["run", "--resume", "run-small-run-seed7", "--seed", "9"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+}

@@ -54,8 +54,13 @@ pub struct Args {
     /// Simulated seconds between checkpoints of each speed.
     #[arg(long, default_value_t = 1.0)]
     checkpoint_every: f64,
-    /// Continue the interrupted run in DIR (its scene, speeds and duration are the ones it
-    /// was started with; speeds already done are not run again).
+    /// Generate the ice field from this seed instead of the scene's `seed` (another sample
+    /// of the same pack ice: a few seeds give the spread between fields) [default output
+    /// folder then: run-<scene name>-seed<SEED>].
+    #[arg(long, conflicts_with = "resume")]
+    seed: Option<u64>,
+    /// Continue the interrupted run in DIR (its scene, speeds, duration and seed are the ones
+    /// it was started with; speeds already done are not run again).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["speeds", "duration", "out"])]
     resume: Option<PathBuf>,
 }
@@ -70,6 +75,9 @@ struct RunManifest {
     scene_source: String,
     speeds: Vec<f64>,
     duration_s: Option<f64>,
+    /// The seed given with `--seed`, if any (absent in runs started before it existed).
+    #[serde(default)]
+    seed: Option<u64>,
 }
 
 impl RunManifest {
@@ -181,16 +189,19 @@ pub fn run(args: Args) -> Result<()> {
             if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
                 bail!("--duration must be a positive number of seconds");
             }
-            let out = args
-                .out
-                .clone()
-                .unwrap_or_else(|| PathBuf::from(format!("run-{}", loaded.scene.name)));
+            let out = args.out.clone().unwrap_or_else(|| {
+                PathBuf::from(match args.seed {
+                    Some(seed) => format!("run-{}-seed{seed}", loaded.scene.name),
+                    None => format!("run-{}", loaded.scene.name),
+                })
+            });
             let manifest = RunManifest {
                 packice_version: env!("CARGO_PKG_VERSION").to_owned(),
                 scene_arg: args.scene.clone(),
                 scene_source: loaded.source.clone(),
                 speeds,
                 duration_s: duration,
+                seed: args.seed,
             };
             std::fs::create_dir_all(&out)
                 .with_context(|| format!("creating `{}`", out.display()))?;
@@ -211,7 +222,10 @@ pub fn run(args: Args) -> Result<()> {
     if !(args.checkpoint_every > 0.0 && args.checkpoint_every.is_finite()) {
         bail!("--checkpoint-every must be a positive number of seconds");
     }
-    let loaded = manifest.load_scene()?;
+    let mut loaded = manifest.load_scene()?;
+    if let Some(seed) = manifest.seed {
+        loaded.scene.seed = seed;
+    }
     let s = &loaded.scene;
     let Some(ship) = &s.ship else {
         bail!("{} has no [ship]: nothing to run", loaded.origin);
