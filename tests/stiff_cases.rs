@@ -1,7 +1,8 @@
 //! Stiff and extreme cases run stably with the automatic step (the limit from the Rayleigh
 //! time and the shortest Hertz contact, times the safety factor of the built-in scene that
-//! uses the floe model: each case runs for both models at their scenes' steps): full-scale ice stiffness (E = 9 GPa), an impact
-//! at 5 m/s, floes 5 mm thick, and a 60 % field compacted by a moving wall to 85 %. In each case
+//! uses the floe model: each case runs for both models at their scenes' steps): full-scale
+//! ice stiffness (E = 9 GPa), an impact at 5 m/s, floes 5 mm thick, and a 60 % field
+//! compacted by a moving wall to 85 %. In each case
 //! no state turns NaN or runs away; the impacts lose kinetic energy and overlap by less than a
 //! fifth of the thickness (2 % at 9 GPa); in the compaction, which jams a dry field, no sphere
 //! passes through another and no floe passes the piston or a wall (composite floes stay in
