@@ -152,8 +152,9 @@ pub fn assert_meshes_valid(paths: &[&std::path::Path]) -> Vec<serde_json::Value>
 /// (`time.dt_safety_factor`): the stiff and restitution tests run every model at the step the
 /// scenes that use it take.
 pub fn shipped_steps() -> Vec<(&'static str, packice::dem::floes::FloeModel, Real)> {
-    ["paper-c60", "quick"]
-        .into_iter()
+    packice::scene::BUILTIN_SCENES
+        .iter()
+        .map(|b| b.name)
         .map(|name| {
             let s = packice::scene::load(name).expect("built-in scene").scene;
             (
