@@ -32,27 +32,45 @@ fn assert_e(what: &str, model: FloeModel, e: Real) {
     assert!((e - 0.5).abs() <= 0.01, "{model:?}, {what}: e = {e}");
 }
 
+/// Two floes meeting face-on along x at 0.25 m/s each, 1 mm apart.
+fn face_on_pair(model: FloeModel) -> FloeSimBuilder {
+    let mut b = FloeSimBuilder::new().model(model);
+    for (x, v) in [(-0.0505, 0.25), (0.0505, -0.25)] {
+        b.floe(
+            Vector3::new(x, 0.0, 0.0),
+            Rotation::identity(),
+            Vector3::new(v, 0.0, 0.0),
+            Vector3::zeros(),
+            SIZE,
+            917.0,
+        );
+    }
+    b
+}
+
+/// A level floe falling flat at 0.5 m/s, 0.5 mm above z = 0.
+fn dropped_flat(model: FloeModel) -> FloeSimBuilder {
+    let mut b = FloeSimBuilder::new().model(model);
+    b.floe(
+        Vector3::new(0.0, 0.0, 0.0105),
+        Rotation::identity(),
+        Vector3::new(0.0, 0.0, -0.5),
+        Vector3::zeros(),
+        SIZE,
+        917.0,
+    );
+    b
+}
+
+/// The floor (and walls) of an open box around the origin.
+fn floor() -> Vec<Wall> {
+    Wall::open_box(Point3::new(-1.0, -1.0, 0.0), Point3::new(1.0, 1.0, 1.0))
+}
+
 #[test]
 fn face_on_floe_floe_impact_rebounds_with_e() {
     for model in MODELS {
-        let mut b = FloeSimBuilder::new().model(model);
-        b.floe(
-            Vector3::new(-0.0505, 0.0, 0.0),
-            Rotation::identity(),
-            Vector3::new(0.25, 0.0, 0.0),
-            Vector3::zeros(),
-            SIZE,
-            917.0,
-        );
-        b.floe(
-            Vector3::new(0.0505, 0.0, 0.0),
-            Rotation::identity(),
-            Vector3::new(-0.25, 0.0, 0.0),
-            Vector3::zeros(),
-            SIZE,
-            917.0,
-        );
-        let mut sim = b.build(inter(vec![]), Vector3::zeros(), None, 0.002, 2e-6);
+        let mut sim = face_on_pair(model).build(inter(vec![]), Vector3::zeros(), None, 0.002, 2e-6);
         sim.run(20_000).unwrap();
         assert_e(
             "floe-floe",
@@ -65,17 +83,8 @@ fn face_on_floe_floe_impact_rebounds_with_e() {
 #[test]
 fn flat_landing_on_a_wall_rebounds_with_e() {
     for model in MODELS {
-        let mut b = FloeSimBuilder::new().model(model);
-        b.floe(
-            Vector3::new(0.0, 0.0, 0.0105),
-            Rotation::identity(),
-            Vector3::new(0.0, 0.0, -0.5),
-            Vector3::zeros(),
-            SIZE,
-            917.0,
-        );
-        let floor = Wall::open_box(Point3::new(-1.0, -1.0, 0.0), Point3::new(1.0, 1.0, 1.0));
-        let mut sim = b.build(inter(floor), Vector3::zeros(), None, 0.002, 2e-6);
+        let mut sim =
+            dropped_flat(model).build(inter(floor()), Vector3::zeros(), None, 0.002, 2e-6);
         sim.run(20_000).unwrap();
         assert_e("flat on a wall", model, sim.bodies.v[0].z / 0.5);
     }
@@ -95,16 +104,8 @@ fn flat_landing_on_a_triangle_mesh_rebounds_with_e() {
     .to_mesh();
     for model in MODELS {
         let collider = MeshCollider::new(&slab, Pose::identity(), pair(ICE, RIGID, 0.0)).unwrap();
-        let mut b = FloeSimBuilder::new().model(model);
-        b.floe(
-            Vector3::new(0.0, 0.0, 0.0105),
-            Rotation::identity(),
-            Vector3::new(0.0, 0.0, -0.5),
-            Vector3::zeros(),
-            SIZE,
-            917.0,
-        );
-        let mut sim = b.build(inter(vec![]), Vector3::zeros(), Some(collider), 0.002, 2e-6);
+        let mut sim =
+            dropped_flat(model).build(inter(vec![]), Vector3::zeros(), Some(collider), 0.002, 2e-6);
         sim.run(20_000).unwrap();
         assert_e("flat on a mesh", model, sim.bodies.v[0].z / 0.5);
     }
@@ -113,18 +114,7 @@ fn flat_landing_on_a_triangle_mesh_rebounds_with_e() {
 #[test]
 fn rebounds_with_e_at_the_scenes_automatic_steps() {
     for (scene, model, safety) in shipped_steps() {
-        let mut b = FloeSimBuilder::new().model(model);
-        for (x, v) in [(-0.0505, 0.25), (0.0505, -0.25)] {
-            b.floe(
-                Vector3::new(x, 0.0, 0.0),
-                Rotation::identity(),
-                Vector3::new(v, 0.0, 0.0),
-                Vector3::zeros(),
-                SIZE,
-                917.0,
-            );
-        }
-        let mut sim = b.build(inter(vec![]), Vector3::zeros(), None, 0.002, 1e-6);
+        let mut sim = face_on_pair(model).build(inter(vec![]), Vector3::zeros(), None, 0.002, 1e-6);
         sim.dt = sim.step_limits(2e8, 0.3, 0.5).automatic(safety);
         sim.run((0.04 / sim.dt) as usize).unwrap();
         let e = (sim.bodies.v[1].x - sim.bodies.v[0].x) / 0.5;
@@ -134,17 +124,8 @@ fn rebounds_with_e_at_the_scenes_automatic_steps() {
             e,
         );
 
-        let mut b = FloeSimBuilder::new().model(model);
-        b.floe(
-            Vector3::new(0.0, 0.0, 0.0105),
-            Rotation::identity(),
-            Vector3::new(0.0, 0.0, -0.5),
-            Vector3::zeros(),
-            SIZE,
-            917.0,
-        );
-        let floor = Wall::open_box(Point3::new(-1.0, -1.0, 0.0), Point3::new(1.0, 1.0, 1.0));
-        let mut sim = b.build(inter(floor), Vector3::zeros(), None, 0.002, 1e-6);
+        let mut sim =
+            dropped_flat(model).build(inter(floor()), Vector3::zeros(), None, 0.002, 1e-6);
         sim.dt = sim.step_limits(2e8, 0.3, 0.5).automatic(safety);
         sim.run((0.04 / sim.dt) as usize).unwrap();
         let e = sim.bodies.v[0].z / 0.5;
