@@ -126,7 +126,6 @@ fn packice_run_interrupted_and_resumed_gives_the_uninterrupted_summary() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("small.toml");
     std::fs::write(&scene_path, scene("rounded_plate")).unwrap();
-    let exe = env!("CARGO_BIN_EXE_packice");
     let args = |out: &str| {
         vec![
             "run".to_owned(),
@@ -141,10 +140,7 @@ fn packice_run_interrupted_and_resumed_gives_the_uninterrupted_summary() {
             dir.path().join(out).to_str().unwrap().to_owned(),
         ]
     };
-    let whole = std::process::Command::new(exe)
-        .args(args("whole"))
-        .output()
-        .unwrap();
+    let whole = common::packice().args(args("whole")).output().unwrap();
     assert!(
         whole.status.success(),
         "{}",
@@ -152,7 +148,7 @@ fn packice_run_interrupted_and_resumed_gives_the_uninterrupted_summary() {
     );
 
     // Interrupt as soon as a checkpoint exists (or let it finish, if it is faster).
-    let mut child = std::process::Command::new(exe)
+    let mut child = common::packice()
         .args(args("parts"))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
@@ -179,7 +175,7 @@ fn packice_run_interrupted_and_resumed_gives_the_uninterrupted_summary() {
         assert_eq!(summary["speeds"][0]["finished"], false);
         assert!(checkpoint.exists());
     }
-    let resumed = std::process::Command::new(exe)
+    let resumed = common::packice()
         .args(["run", "--threads", "1", "--resume"])
         .arg(dir.path().join("parts"))
         .output()

@@ -1,11 +1,8 @@
 //! `packice generate` end to end: the files it writes, their exact header and fields, and that
 //! what it writes describes the field it reports (counts, concentration, floating z).
 
-use std::process::Command;
-
-fn packice() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_packice"))
-}
+mod common;
+use common::packice;
 
 #[test]
 fn generate_quick_writes_csv_json_png_and_vtp_that_agree() {

@@ -3,13 +3,10 @@
 //! the design mass floats level at the design draft; the open-water table has one row per speed
 //! with resistance growing with speed.
 
-use std::process::Command;
+mod common;
 
 fn packice(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_packice"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = common::packice().args(args).output().unwrap();
     (
         out.status.success(),
         String::from_utf8(out.stdout).unwrap(),

@@ -120,7 +120,7 @@ fn packice_run_writes_the_time_series_and_the_summary() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("small.toml");
     std::fs::write(&scene_path, SCENE).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
+    let out = common::packice()
         .args([
             "run",
             scene_path.to_str().unwrap(),
@@ -256,7 +256,7 @@ fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
     let scene_path = dir.path().join("small.toml");
     std::fs::write(&scene_path, SCENE).unwrap();
     let first_frame = |seed: &str| {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
+        let out = common::packice()
             .current_dir(dir.path())
             .args(["run", "small.toml", "--duration", "0.01", "--quiet"])
             .args(["--seed", seed])
@@ -281,10 +281,12 @@ fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
     };
     assert_ne!(first_frame("7"), first_frame("8"), "two seeds, one field");
     // A resumed run keeps the seed it started with: --seed is refused with --resume.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
+    let out = common::packice()
         .current_dir(dir.path())
         .args(["run", "--resume", "run-small-run-seed7", "--seed", "9"])
         .output()
         .unwrap();
     assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--seed") && err.contains("--resume"), "{err}");
 }

@@ -165,3 +165,8 @@ pub fn shipped_steps() -> Vec<(&'static str, packice::dem::floes::FloeModel, Rea
         })
         .collect()
 }
+
+/// The packice binary under test, as a command to give arguments to.
+pub fn packice() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
+}
