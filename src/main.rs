@@ -22,6 +22,9 @@ enum Command {
     /// open-water and total resistance; writes summary.json, time series, force histories,
     /// VTK frames and top views, with checkpoints (Ctrl-C stops, --resume continues).
     Run(cli::run::Args),
+    /// Combine finished runs of one scene on different fields (`run --seed K`): the ice
+    /// resistance per speed with the 95 % interval of the spread between fields.
+    Ensemble(cli::ensemble::Args),
     /// Build (parametric) or check (STL) the scene's hull and write it as STL.
     Hull(cli::hull::HullArgs),
     /// Print the hull's hydrostatics at a draft and trim, and its floating equilibrium.
@@ -49,6 +52,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Generate(args) => cli::generate::run(args),
         Command::Run(args) => cli::run::run(args),
+        Command::Ensemble(args) => cli::ensemble::run(args),
         Command::Hull(args) => cli::hull::run_hull(args),
         Command::Hydrostatics(args) => cli::hull::run_hydrostatics(args),
         Command::OpenWater(args) => cli::hull::run_open_water(args),

@@ -15,7 +15,7 @@ pub struct MeanWithInterval {
     pub mean: Real,
     /// Half-width of the 95 % interval.
     pub ci95: Real,
-    /// Blocks used.
+    /// Blocks used (independent samples, for [`mean_of_independent`]).
     pub blocks: usize,
 }
 
@@ -25,6 +25,11 @@ const T975: [Real; 30] = [
     2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
     2.052, 2.048, 2.045, 2.042,
 ];
+
+/// Student's t at 97.5 % for `dof` >= 1 degrees of freedom (the value at 30 beyond it).
+pub fn t975(dof: usize) -> Real {
+    T975[dof.clamp(1, 30) - 1]
+}
 
 /// Blocks used by [`block_average`] when the series is long enough.
 pub const BLOCKS: usize = 10;
@@ -42,13 +47,27 @@ pub fn block_average(samples: &[Real]) -> Option<MeanWithInterval> {
         .chunks(len)
         .map(|b| b.iter().sum::<Real>() / len as Real)
         .collect();
-    let mean = means.iter().sum::<Real>() / n as Real;
-    let var = means.iter().map(|m| (m - mean).powi(2)).sum::<Real>() / (n - 1) as Real;
+    mean_of_independent(&means)
+}
+
+/// Mean and 95 % interval of independent samples (Student's t with n - 1 degrees of
+/// freedom, 2.042 beyond 30, a little wide there); `None` for fewer than 2 samples.
+pub fn mean_of_independent(samples: &[Real]) -> Option<MeanWithInterval> {
+    let n = samples.len();
+    if n < 2 {
+        return None;
+    }
+    let mean = samples.iter().sum::<Real>() / n as Real;
     Some(MeanWithInterval {
         mean,
-        ci95: T975[(n - 2).min(29)] * (var / n as Real).sqrt(),
+        ci95: t975(n - 1) * (sample_variance(samples, mean) / n as Real).sqrt(),
         blocks: n,
     })
+}
+
+/// Unbiased variance of `samples` about their `mean` (n - 1 in the denominator).
+pub fn sample_variance(samples: &[Real], mean: Real) -> Real {
+    samples.iter().map(|x| (x - mean).powi(2)).sum::<Real>() / (samples.len() - 1) as Real
 }
 
 #[cfg(test)]
@@ -87,5 +106,15 @@ mod tests {
         assert_eq!((r.mean, r.ci95, r.blocks), (2.5, 0.0, 10));
         assert!(block_average(&[1.0, 2.0, 3.0]).is_none());
         assert_eq!(block_average(&[1.0, 2.0, 3.0, 4.0, 5.0]).unwrap().blocks, 2);
+    }
+
+    #[test]
+    fn independent_samples_get_the_t_interval() {
+        // 1, 2, 3, 4: mean 2.5, s^2 = 5/3, half-width t(0.975, 3) sqrt(5/12).
+        let r = mean_of_independent(&[1.0, 2.0, 3.0, 4.0]).unwrap();
+        assert_eq!(r.mean, 2.5);
+        assert!((r.ci95 - 3.182 * (5.0_f64 / 12.0).sqrt()).abs() < 1e-12);
+        assert_eq!(r.blocks, 4);
+        assert!(mean_of_independent(&[7.0]).is_none());
     }
 }

@@ -1,7 +1,9 @@
 //! Subcommands of the `packice` binary.
 
 pub mod bench;
+pub mod ensemble;
 pub mod generate;
 pub mod hull;
 pub mod run;
+pub mod run_folder;
 pub mod scene;

@@ -9,19 +9,17 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context, Result, bail};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde::{Deserialize, Serialize};
 
-use packice::dem::counters::StageSeconds;
 use packice::hull::{self, ShipHull};
 use packice::ice_field::{self, FieldSpec, IceField};
 use packice::math::{GRAVITY_MPS2, Real, Vector3};
 use packice::open_water;
 use packice::output::run_view;
 use packice::output::vtk::{self, PosedBox, PvdEntry};
-use packice::run::channel::ChannelReport;
 use packice::run::speed::{Advance, FrameLog, Prepared, SpeedCheckpoint, SpeedRun, SpeedRunner};
-use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, LoadedScene, Scene, SceneOrigin};
-use packice::stats::MeanWithInterval;
+use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
+
+use super::run_folder::{RunManifest, SpeedSummary, Summary};
 
 /// Raised by Ctrl-C: the speeds stop at their next coupling step and write what they have.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -65,74 +63,6 @@ pub struct Args {
     resume: Option<PathBuf>,
 }
 
-/// What a run was started with, kept in its folder for `--resume`.
-#[derive(Serialize, Deserialize)]
-struct RunManifest {
-    packice_version: String,
-    /// The scene argument (a built-in name or a path).
-    scene_arg: String,
-    /// The scene's text when the run started.
-    scene_source: String,
-    speeds: Vec<f64>,
-    duration_s: Option<f64>,
-    /// The seed given with `--seed`, if any (absent in runs started before it existed).
-    #[serde(default)]
-    seed: Option<u64>,
-}
-
-impl RunManifest {
-    const FILE: &'static str = "run.json";
-
-    fn load_scene(&self) -> Result<LoadedScene> {
-        let path = Path::new(&self.scene_arg);
-        let loaded = if path.is_file() {
-            scene::parse(&self.scene_source, SceneOrigin::File(path.to_path_buf()))?
-        } else {
-            let loaded = scene::load(&self.scene_arg)?;
-            if loaded.source != self.scene_source {
-                bail!(
-                    "the scene `{}` is not the one this run started with",
-                    self.scene_arg
-                );
-            }
-            loaded
-        };
-        Ok(loaded)
-    }
-}
-
-#[derive(Serialize)]
-struct SpeedSummary {
-    speed_mps: f64,
-    froude: f64,
-    ice_resistance_n: Option<MeanWithInterval>,
-    open_water_resistance_n: f64,
-    total_resistance_n: Option<f64>,
-    window_s: (f64, f64),
-    wall_s: f64,
-    steps: usize,
-    dt_s: f64,
-    finished: bool,
-    max_hull_overlap_m: f64,
-    floes: usize,
-    ice_mass_kg: (f64, f64),
-    channel: Option<ChannelReport>,
-    floe_steps: (u64, u64),
-    neighbour_builds: usize,
-    coast_violations: usize,
-    stage_seconds: StageSeconds,
-}
-
-#[derive(Serialize)]
-struct Summary<'a> {
-    packice_version: &'static str,
-    scene: &'a str,
-    seed: u64,
-    floes: usize,
-    threads: usize,
-    speeds: Vec<SpeedSummary>,
-}
-
 /// What one speed needs from the run.
 struct Shared<'a> {
     scene: &'a Scene,
@@ -148,16 +78,7 @@ pub fn run(args: Args) -> Result<()> {
     // A new run, or the interrupted one in --resume DIR.
     let (manifest, out) = match &args.resume {
         Some(dir) => {
-            let path = dir.join(RunManifest::FILE);
-            let text = std::fs::read_to_string(&path).with_context(|| {
-                format!(
-                    "reading `{}` (is `{}` a run folder?)",
-                    path.display(),
-                    dir.display()
-                )
-            })?;
-            let manifest: RunManifest = serde_json::from_str(&text)
-                .with_context(|| format!("reading `{}`", path.display()))?;
+            let manifest = RunManifest::read(dir)?;
             if manifest.packice_version != env!("CARGO_PKG_VERSION") {
                 bail!(
                     "the run in `{}` was started by packice {}; this is {}",
@@ -213,9 +134,7 @@ pub fn run(args: Args) -> Result<()> {
                         .with_context(|| format!("clearing `{}`", dir.display()))?;
                 }
             }
-            let path = out.join(RunManifest::FILE);
-            std::fs::write(&path, serde_json::to_string_pretty(&manifest)? + "\n")
-                .with_context(|| format!("writing `{}`", path.display()))?;
+            manifest.write(&out)?;
             (manifest, out)
         }
     };
@@ -316,8 +235,8 @@ pub fn run(args: Args) -> Result<()> {
     let results = results.into_inner().expect("no panics");
 
     let mut summary = Summary {
-        packice_version: env!("CARGO_PKG_VERSION"),
-        scene: &s.name,
+        packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+        scene: s.name.clone(),
         seed: s.seed,
         floes: field.floes.len(),
         threads,
@@ -353,9 +272,7 @@ pub fn run(args: Args) -> Result<()> {
             None => errors.push(format!("U = {} m/s: not run", speeds[k])),
         }
     }
-    let path = out.join("summary.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&summary)? + "\n")
-        .with_context(|| format!("writing `{}`", path.display()))?;
+    summary.write(&out)?;
     print_table(&summary, field.spec.thickness_m);
     if !errors.is_empty() {
         bail!("{}", errors.join("\n"));

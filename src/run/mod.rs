@@ -3,5 +3,6 @@
 //! longitudinal ship-ice contact force once the whole ship is in the ice.
 
 pub mod channel;
+pub mod ensemble;
 pub mod speed;
 pub mod world;

@@ -1,0 +1,129 @@
+//! What a run folder holds for the commands that read it back: `run.json`, what the run was
+//! started with (for `packice run --resume`), and `summary.json`, its results (for the
+//! table, and for `packice ensemble`). One definition of each file, written and read here.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use packice::dem::counters::StageSeconds;
+use packice::run::channel::ChannelReport;
+use packice::scene::{self, LoadedScene, SceneOrigin};
+use packice::stats::MeanWithInterval;
+
+/// What a run was started with, kept in its folder for `--resume`.
+#[derive(Serialize, Deserialize)]
+pub struct RunManifest {
+    pub packice_version: String,
+    /// The scene argument (a built-in name or a path).
+    pub scene_arg: String,
+    /// The scene's text when the run started.
+    pub scene_source: String,
+    pub speeds: Vec<f64>,
+    pub duration_s: Option<f64>,
+    /// The seed given with `--seed`, if any (absent in runs started before it existed).
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+impl RunManifest {
+    pub const FILE: &'static str = "run.json";
+
+    /// Reads `DIR/run.json`.
+    pub fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join(Self::FILE);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "reading `{}` (is `{}` a run folder?)",
+                path.display(),
+                dir.display()
+            )
+        })?;
+        serde_json::from_str(&text).with_context(|| format!("reading `{}`", path.display()))
+    }
+
+    /// Writes `DIR/run.json`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let path = dir.join(Self::FILE);
+        std::fs::write(&path, serde_json::to_string_pretty(self)? + "\n")
+            .with_context(|| format!("writing `{}`", path.display()))
+    }
+
+    /// The scene the run was started with: from its file, or the built-in one if its text
+    /// has not changed since.
+    pub fn load_scene(&self) -> Result<LoadedScene> {
+        let path = Path::new(&self.scene_arg);
+        let loaded = if path.is_file() {
+            scene::parse(&self.scene_source, SceneOrigin::File(path.to_path_buf()))?
+        } else {
+            let loaded = scene::load(&self.scene_arg)?;
+            if loaded.source != self.scene_source {
+                bail!(
+                    "the scene `{}` is not the one this run started with",
+                    self.scene_arg
+                );
+            }
+            loaded
+        };
+        Ok(loaded)
+    }
+}
+
+/// One speed's line of `summary.json`.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct SpeedSummary {
+    pub speed_mps: f64,
+    pub froude: f64,
+    pub ice_resistance_n: Option<MeanWithInterval>,
+    pub open_water_resistance_n: f64,
+    pub total_resistance_n: Option<f64>,
+    pub window_s: (f64, f64),
+    pub wall_s: f64,
+    pub steps: usize,
+    pub dt_s: f64,
+    pub finished: bool,
+    pub max_hull_overlap_m: f64,
+    pub floes: usize,
+    pub ice_mass_kg: (f64, f64),
+    pub channel: Option<ChannelReport>,
+    pub floe_steps: (u64, u64),
+    pub neighbour_builds: usize,
+    pub coast_violations: usize,
+    pub stage_seconds: StageSeconds,
+}
+
+/// `summary.json`: the run's results, per speed.
+#[derive(Clone, Serialize, Deserialize)]
+pub struct Summary {
+    pub packice_version: String,
+    pub scene: String,
+    pub seed: u64,
+    pub floes: usize,
+    pub threads: usize,
+    pub speeds: Vec<SpeedSummary>,
+}
+
+impl Summary {
+    pub const FILE: &'static str = "summary.json";
+
+    /// Reads `DIR/summary.json`.
+    pub fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join(Self::FILE);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "reading `{}` (is `{}` a run folder?)",
+                path.display(),
+                dir.display()
+            )
+        })?;
+        serde_json::from_str(&text).with_context(|| format!("reading `{}`", path.display()))
+    }
+
+    /// Writes `DIR/summary.json`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let path = dir.join(Self::FILE);
+        std::fs::write(&path, serde_json::to_string_pretty(self)? + "\n")
+            .with_context(|| format!("writing `{}`", path.display()))
+    }
+}
