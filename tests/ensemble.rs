@@ -1,6 +1,7 @@
 //! `packice ensemble`: two real runs of one scene on fields of different seeds combine into
 //! their mean with the t interval of two samples; the same field twice, a folder that is no
-//! run, or runs of different scenes are refused with a message.
+//! run, or runs of different scenes are refused with a message. And `scripts/force_stats.py`
+//! on one of those runs agrees with its summary.
 
 mod common;
 
@@ -38,6 +39,31 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
     println!("ice resistance on the two fields: {ra} N, {rb} N");
     assert!(ra > 0.0 && rb > 0.0);
     assert_ne!(ra, rb, "two fields should not give the same force");
+
+    // scripts/force_stats.py reads the same window of the time series: its mean is the
+    // run's (block averaging drops at most 9 leading samples), its extremes above it.
+    let stats = std::process::Command::new("python3")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scripts/force_stats.py"
+        ))
+        .arg(&a)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        stats.status.success(),
+        "{}",
+        String::from_utf8_lossy(&stats.stderr)
+    );
+    let stats: serde_json::Value = serde_json::from_slice(&stats.stdout).unwrap();
+    let f = |k: &str| stats[0][k].as_f64().unwrap();
+    assert!(
+        (f("mean_n") - ra).abs() < 0.01 * ra,
+        "{} against {ra}",
+        f("mean_n")
+    );
+    assert!(f("max_n") >= f("p99_n") && f("p99_n") > f("mean_n") && f("sd_n") > 0.0);
 
     let o = ensemble(&[&a, &b]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

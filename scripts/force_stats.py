@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""The ship-ice longitudinal force of a `packice run` folder, per speed, over the averaging
+window of its summary.json: mean, standard deviation, 99th percentile and maximum of the
+ice resistance (minus ice_fx_n, the means over each 1 ms coupling interval), the numbers
+behind the paper's Fig. 6 remark that the extremes grow with speed.
+
+    scripts/force_stats.py run-quick [--json]
+"""
+
+import argparse
+import csv
+import json
+import math
+import pathlib
+import sys
+
+
+def percentile(sorted_values, q):
+    """Linear interpolation between order statistics (numpy's default)."""
+    if not sorted_values:
+        return math.nan
+    pos = q * (len(sorted_values) - 1)
+    lo = math.floor(pos)
+    hi = min(lo + 1, len(sorted_values) - 1)
+    return sorted_values[lo] + (pos - lo) * (sorted_values[hi] - sorted_values[lo])
+
+
+def speed_stats(run_dir, speed):
+    t0, t1 = speed["window_s"]
+    path = run_dir / f"timeseries_U{speed['speed_mps']:.3f}.csv"
+    with path.open(newline="") as f:
+        force = [
+            -float(row["ice_fx_n"])
+            for row in csv.DictReader(f)
+            if t0 <= float(row["t_s"]) <= t1
+        ]
+    if len(force) < 2:
+        return None
+    n = len(force)
+    mean = sum(force) / n
+    sd = math.sqrt(sum((x - mean) ** 2 for x in force) / (n - 1))
+    ordered = sorted(force)
+    return {
+        "speed_mps": speed["speed_mps"],
+        "window_s": [t0, t1],
+        "samples": n,
+        "mean_n": mean,
+        "sd_n": sd,
+        "p99_n": percentile(ordered, 0.99),
+        "max_n": ordered[-1],
+        "finished": speed["finished"],
+    }
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("run_dir", type=pathlib.Path, help="a packice run folder")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+    args = parser.parse_args()
+    try:
+        summary = json.loads((args.run_dir / "summary.json").read_text())
+    except (OSError, ValueError) as e:
+        sys.exit(f"error: reading {args.run_dir / 'summary.json'}: {e}")
+    rows = [speed_stats(args.run_dir, s) for s in summary["speeds"]]
+    rows = [r for r in rows if r is not None]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return
+    print(f"{summary['scene']}: ship-ice longitudinal force over each speed's window")
+    print(f"{'U (m/s)':>7}  {'window (s)':>13}  {'mean (N)':>8}  {'sd (N)':>7}  "
+          f"{'p99 (N)':>7}  {'max (N)':>7}")
+    for r in rows:
+        w = f"{r['window_s'][0]:.2f}-{r['window_s'][1]:.2f}"
+        print(f"{r['speed_mps']:>7.3f}  {w:>13}  {r['mean_n']:>8.2f}  {r['sd_n']:>7.2f}  "
+              f"{r['p99_n']:>7.2f}  {r['max_n']:>7.2f}"
+              + ("" if r["finished"] else "  (interrupted)"))
+
+
+if __name__ == "__main__":
+    main()
