@@ -5,6 +5,7 @@ ice resistance (minus ice_fx_n, the means over each 1 ms coupling interval), the
 behind the paper's Fig. 6 remark that the extremes grow with speed.
 
     scripts/force_stats.py run-quick [--json]
+    scripts/force_stats.py run-paper-c60 --bow 23 28   # one stretch of field for every speed
 """
 
 import argparse
@@ -25,15 +26,19 @@ def percentile(sorted_values, q):
     return sorted_values[lo] + (pos - lo) * (sorted_values[hi] - sorted_values[lo])
 
 
-def speed_stats(run_dir, speed):
+def speed_stats(run_dir, speed, bow=None):
+    """Over the speed's window, or over the rows with the bow in [bow[0], bow[1]) m."""
     t0, t1 = speed["window_s"]
     path = run_dir / f"timeseries_U{speed['speed_mps']:.3f}.csv"
     with path.open(newline="") as f:
-        force = [
-            -float(row["ice_fx_n"])
-            for row in csv.DictReader(f)
-            if t0 <= float(row["t_s"]) <= t1
-        ]
+        rows = list(csv.DictReader(f))
+    if bow is None:
+        kept = [r for r in rows if t0 <= float(r["t_s"]) <= t1]
+    else:
+        kept = [r for r in rows if bow[0] <= float(r["bow_x_m"]) < bow[1]]
+    force = [-float(r["ice_fx_n"]) for r in kept]
+    if len(force) >= 2:
+        t0, t1 = float(kept[0]["t_s"]), float(kept[-1]["t_s"])
     if len(force) < 2:
         return None
     n = len(force)
@@ -56,17 +61,21 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("run_dir", type=pathlib.Path, help="a packice run folder")
     parser.add_argument("--json", action="store_true", help="print JSON")
+    parser.add_argument("--bow", nargs=2, type=float, metavar=("FROM_M", "TO_M"),
+                        help="over the bow positions FROM_M <= x < TO_M instead of the window")
     args = parser.parse_args()
     try:
         summary = json.loads((args.run_dir / "summary.json").read_text())
     except (OSError, ValueError) as e:
         sys.exit(f"error: reading {args.run_dir / 'summary.json'}: {e}")
-    rows = [speed_stats(args.run_dir, s) for s in summary["speeds"]]
+    rows = [speed_stats(args.run_dir, s, args.bow) for s in summary["speeds"]]
     rows = [r for r in rows if r is not None]
     if args.json:
         print(json.dumps(rows, indent=2))
         return
-    print(f"{summary['scene']}: ship-ice longitudinal force over each speed's window")
+    over = (f"the bow at {args.bow[0]:g}-{args.bow[1]:g} m" if args.bow
+            else "each speed's window")
+    print(f"{summary['scene']}: ship-ice longitudinal force over {over}")
     print(f"{'U (m/s)':>7}  {'window (s)':>13}  {'mean (N)':>8}  {'sd (N)':>7}  "
           f"{'p99 (N)':>7}  {'max (N)':>7}")
     for r in rows:
