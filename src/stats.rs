@@ -65,7 +65,8 @@ pub fn mean_of_independent(samples: &[Real]) -> Option<MeanWithInterval> {
     })
 }
 
-/// Unbiased variance of `samples` about their `mean` (n - 1 in the denominator).
+/// Unbiased variance of `samples` about their `mean` (n - 1 in the denominator; at least
+/// two samples).
 pub fn sample_variance(samples: &[Real], mean: Real) -> Real {
     samples.iter().map(|x| (x - mean).powi(2)).sum::<Real>() / (samples.len() - 1) as Real
 }
