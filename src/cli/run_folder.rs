@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use packice::dem::counters::StageSeconds;
@@ -32,22 +33,12 @@ impl RunManifest {
 
     /// Reads `DIR/run.json`.
     pub fn read(dir: &Path) -> Result<Self> {
-        let path = dir.join(Self::FILE);
-        let text = std::fs::read_to_string(&path).with_context(|| {
-            format!(
-                "reading `{}` (is `{}` a run folder?)",
-                path.display(),
-                dir.display()
-            )
-        })?;
-        serde_json::from_str(&text).with_context(|| format!("reading `{}`", path.display()))
+        read_json(dir, Self::FILE)
     }
 
     /// Writes `DIR/run.json`.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        let path = dir.join(Self::FILE);
-        std::fs::write(&path, serde_json::to_string_pretty(self)? + "\n")
-            .with_context(|| format!("writing `{}`", path.display()))
+        write_json(self, dir, Self::FILE)
     }
 
     /// The scene the run was started with: from its file, or the built-in one if its text
@@ -109,21 +100,31 @@ impl Summary {
 
     /// Reads `DIR/summary.json`.
     pub fn read(dir: &Path) -> Result<Self> {
-        let path = dir.join(Self::FILE);
-        let text = std::fs::read_to_string(&path).with_context(|| {
-            format!(
-                "reading `{}` (is `{}` a run folder?)",
-                path.display(),
-                dir.display()
-            )
-        })?;
-        serde_json::from_str(&text).with_context(|| format!("reading `{}`", path.display()))
+        read_json(dir, Self::FILE)
     }
 
     /// Writes `DIR/summary.json`.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        let path = dir.join(Self::FILE);
-        std::fs::write(&path, serde_json::to_string_pretty(self)? + "\n")
-            .with_context(|| format!("writing `{}`", path.display()))
+        write_json(self, dir, Self::FILE)
     }
+}
+
+/// Reads `DIR/FILE` as JSON; a missing file asks whether `DIR` is a run folder.
+fn read_json<T: DeserializeOwned>(dir: &Path, file: &str) -> Result<T> {
+    let path = dir.join(file);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "reading `{}` (is `{}` a run folder?)",
+            path.display(),
+            dir.display()
+        )
+    })?;
+    serde_json::from_str(&text).with_context(|| format!("reading `{}`", path.display()))
+}
+
+/// Writes `value` to `DIR/FILE` as pretty JSON.
+fn write_json<T: Serialize>(value: &T, dir: &Path, file: &str) -> Result<()> {
+    let path = dir.join(file);
+    std::fs::write(&path, serde_json::to_string_pretty(value)? + "\n")
+        .with_context(|| format!("writing `{}`", path.display()))
 }
