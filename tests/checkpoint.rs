@@ -141,11 +141,7 @@ fn packice_run_interrupted_and_resumed_gives_the_uninterrupted_summary() {
         ]
     };
     let whole = common::packice().args(args("whole")).output().unwrap();
-    assert!(
-        whole.status.success(),
-        "{}",
-        String::from_utf8_lossy(&whole.stderr)
-    );
+    common::assert_succeeded(&whole);
 
     // Interrupt as soon as a checkpoint exists (or let it finish, if it is faster).
     let mut child = common::packice()
@@ -180,11 +176,7 @@ fn packice_run_interrupted_and_resumed_gives_the_uninterrupted_summary() {
         .arg(dir.path().join("parts"))
         .output()
         .unwrap();
-    assert!(
-        resumed.status.success(),
-        "{}",
-        String::from_utf8_lossy(&resumed.stderr)
-    );
+    common::assert_succeeded(&resumed);
     let read = |d: &str| -> serde_json::Value {
         serde_json::from_str(
             &std::fs::read_to_string(dir.path().join(d).join("summary.json")).unwrap(),

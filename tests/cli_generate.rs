@@ -12,11 +12,7 @@ fn generate_quick_writes_csv_json_png_and_vtp_that_agree() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_succeeded(&out);
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert!(stdout.contains("Target  Generated  Error (%)"), "{stdout}");
 
@@ -89,13 +85,11 @@ fn generate_reports_bad_concentration_and_missing_scene() {
         ])
         .output()
         .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = common::stderr_of_failure(&out);
     assert!(err.contains("strictly between 0 and 1"), "{err}");
 
     let out = packice().args(["generate", "nope.toml"]).output().unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = common::stderr_of_failure(&out);
     assert!(
         err.contains("no scene file or built-in scene named `nope.toml`"),
         "{err}"
@@ -135,8 +129,7 @@ fn a_scene_asking_for_an_unstable_step_is_refused_with_the_limit() {
         .args(["bench", "--floes", path.to_str().unwrap(), "--steps", "1"])
         .output()
         .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = common::stderr_of_failure(&out);
     assert!(
         err.contains("time.dt_s") && err.contains("exceeds the stable limit"),
         "{err}"

@@ -13,7 +13,7 @@ fn run(scene: &Path, seed: u64, out: &Path) -> serde_json::Value {
         .args(["--seed", &seed.to_string(), "--out", out.to_str().unwrap()])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::assert_succeeded(&o);
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
 
@@ -51,11 +51,7 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
         .arg("--json")
         .output()
         .unwrap();
-    assert!(
-        stats.status.success(),
-        "{}",
-        String::from_utf8_lossy(&stats.stderr)
-    );
+    common::assert_succeeded(&stats);
     let stats: serde_json::Value = serde_json::from_slice(&stats.stdout).unwrap();
     let f = |k: &str| stats[0][k].as_f64().unwrap();
     assert!(
@@ -66,7 +62,7 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
     assert!(f("max_n") >= f("p99_n") && f("p99_n") > f("mean_n") && f("sd_n") > 0.0);
 
     let o = ensemble(&[&a, &b]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::assert_succeeded(&o);
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let speed = &report["speeds"][0];
     assert_eq!(report["seeds"], serde_json::json!([1, 2]));
@@ -87,13 +83,11 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
     assert!(ow > 0.0 && (total - mean - ow).abs() < 1e-12 * total);
 
     let twice = ensemble(&[&a, &a]);
-    assert!(!twice.status.success());
-    let err = String::from_utf8_lossy(&twice.stderr);
+    let err = common::stderr_of_failure(&twice);
     assert!(err.contains("both ran the field of seed 1"), "{err}");
 
     let not_a_run = ensemble(&[&a, dir.path()]);
-    assert!(!not_a_run.status.success());
-    let err = String::from_utf8_lossy(&not_a_run.stderr);
+    let err = common::stderr_of_failure(&not_a_run);
     assert!(err.contains("a run folder?"), "{err}");
 
     // Another scene: the same run folder with its scene text changed.
@@ -109,7 +103,6 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
     )
     .unwrap();
     let other = ensemble(&[&a, &c]);
-    assert!(!other.status.success());
-    let err = String::from_utf8_lossy(&other.stderr);
+    let err = common::stderr_of_failure(&other);
     assert!(err.contains("an ensemble is of one scene"), "{err}");
 }

@@ -131,11 +131,7 @@ fn packice_run_writes_the_time_series_and_the_summary() {
         .arg(dir.path().join("out"))
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::assert_succeeded(&out);
     let csv = std::fs::read_to_string(dir.path().join("out/timeseries_U0.500.csv")).unwrap();
     assert!(csv.starts_with("t_s,bow_x_m,heave_m,pitch_rad,ice_fx_n,"));
     assert!(csv.lines().count() > 5);
@@ -262,11 +258,7 @@ fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
             .args(["--seed", seed])
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        common::assert_succeeded(&out);
         let folder = dir.path().join(format!("run-small-run-seed{seed}"));
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
@@ -286,7 +278,6 @@ fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
         .args(["run", "--resume", "run-small-run-seed7", "--seed", "9"])
         .output()
         .unwrap();
-    assert!(!out.status.success());
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = common::stderr_of_failure(&out);
     assert!(err.contains("--seed") && err.contains("--resume"), "{err}");
 }

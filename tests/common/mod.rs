@@ -170,3 +170,24 @@ pub fn shipped_steps() -> Vec<(&'static str, packice::dem::floes::FloeModel, Rea
 pub fn packice() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_packice"))
 }
+
+/// Asserts that a finished command succeeded, showing its stderr if it did not.
+#[allow(dead_code)]
+pub fn assert_succeeded(out: &std::process::Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Asserts that a finished command failed, and returns its stderr (the message to check).
+#[allow(dead_code)]
+pub fn stderr_of_failure(out: &std::process::Output) -> String {
+    assert!(
+        !out.status.success(),
+        "expected a failure; stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
