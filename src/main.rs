@@ -22,6 +22,11 @@ enum Command {
     /// open-water and total resistance; writes summary.json, time series, force histories,
     /// VTK frames and top views, with checkpoints (Ctrl-C stops, --resume continues).
     Run(cli::run::Args),
+    /// The coupled mode: listen for OpenFOAM's function object (foam_case/Allrun starts
+    /// both), sail the scene's ship at one speed with the CFD's hull force and sampled flow,
+    /// and write the run folder of `packice run` plus the CFD forces and the flow recording
+    /// (for `flow.model = "recorded"`).
+    Serve(cli::serve::Args),
     /// Combine finished runs of one scene on different fields (`run --seed K`): the ice
     /// resistance per speed with the 95 % interval of the spread between fields.
     Ensemble(cli::ensemble::Args),
@@ -53,6 +58,7 @@ fn main() -> std::process::ExitCode {
         Command::Generate(args) => cli::generate::run(args),
         Command::Run(args) => cli::run::run(args),
         Command::Ensemble(args) => cli::ensemble::run(args),
+        Command::Serve(args) => cli::serve::run(args),
         Command::Hull(args) => cli::hull::run_hull(args),
         Command::Hydrostatics(args) => cli::hull::run_hydrostatics(args),
         Command::OpenWater(args) => cli::hull::run_open_water(args),

@@ -163,27 +163,72 @@ impl ShipBody {
             let k_rot = self.stiffness[k + 1].max(0.0);
             m[k] -= 2.0 * zeta * (k_rot * self.inertia[k]).sqrt() * s.w[k];
         }
-        let modes = [
+        // Symplectic Euler: velocities, then positions with the new velocities.
+        self.kick(s, f, m, dt, self.speed_mps, &Inertia::of(self));
+        Self::drift(s, dt);
+    }
+
+    /// The six modes in the order surge, sway, heave, roll, pitch, yaw.
+    pub fn mode_list(&self) -> [DofMode; 6] {
+        [
             self.modes.surge,
             self.modes.sway,
             self.modes.heave,
             self.modes.roll,
             self.modes.pitch,
             self.modes.yaw,
-        ];
+        ]
+    }
+
+    /// Updates the velocities over `dt` under the total force `f` and moment `m` about G
+    /// (tank frame), with the masses and moments of inertia `inertia` of the free degrees of
+    /// freedom; prescribed surge moves at `surge_mps`, prescribed or fixed others stay still.
+    pub fn kick(
+        &self,
+        s: &mut ShipState,
+        f: Vector3,
+        m: Vector3,
+        dt: Real,
+        surge_mps: Real,
+        inertia: &Inertia,
+    ) {
+        let modes = self.mode_list();
         for k in 0..3 {
             match modes[k] {
                 DofMode::Fixed => s.v[k] = 0.0,
-                DofMode::Prescribed => s.v[k] = if k == 0 { self.speed_mps } else { 0.0 },
-                DofMode::Free => s.v[k] += dt * f[k] / self.mass_kg,
+                DofMode::Prescribed => s.v[k] = if k == 0 { surge_mps } else { 0.0 },
+                DofMode::Free => s.v[k] += dt * f[k] / inertia.mass_kg[k],
             }
             match modes[k + 3] {
                 DofMode::Fixed | DofMode::Prescribed => s.w[k] = 0.0,
-                DofMode::Free => s.w[k] += dt * m[k] / self.inertia[k],
+                DofMode::Free => s.w[k] += dt * m[k] / inertia.moment_kg_m2[k],
             }
         }
-        // Symplectic Euler: positions with the new velocities.
+    }
+
+    /// Moves the pose over `dt` with the current velocities.
+    pub fn drift(s: &mut ShipState, dt: Real) {
         s.g += s.v * dt;
         s.angles += s.w * dt;
+    }
+}
+
+/// The mass of each translation and the moment of inertia of each rotation that a force
+/// accelerates (the body's own, or with an added-mass estimate in the coupled mode).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertia {
+    /// Surge, sway, heave, kg.
+    pub mass_kg: Vector3,
+    /// Roll, pitch, yaw about G, kg m^2.
+    pub moment_kg_m2: Vector3,
+}
+
+impl Inertia {
+    /// The body's own.
+    pub fn of(body: &ShipBody) -> Self {
+        Inertia {
+            mass_kg: Vector3::repeat(body.mass_kg),
+            moment_kg_m2: body.inertia,
+        }
     }
 }

@@ -7,3 +7,4 @@ pub mod hull;
 pub mod run;
 pub mod run_folder;
 pub mod scene;
+pub mod serve;

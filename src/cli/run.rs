@@ -12,7 +12,7 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use packice::hull::{self, ShipHull};
 use packice::ice_field::{self, FieldSpec, IceField};
-use packice::math::{GRAVITY_MPS2, Real, Vector3};
+use packice::math::{Real, Vector3};
 use packice::open_water;
 use packice::output::run_view;
 use packice::output::vtk::{self, PosedBox, PvdEntry};
@@ -64,14 +64,14 @@ pub struct Args {
 }
 
 /// What one speed needs from the run.
-struct Shared<'a> {
-    scene: &'a Scene,
-    hull: &'a ShipHull,
-    field: &'a IceField,
-    prepared: &'a Prepared,
-    duration: Option<Real>,
-    out: &'a Path,
-    checkpoint_every_s: Real,
+pub(super) struct Shared<'a> {
+    pub(super) scene: &'a Scene,
+    pub(super) hull: &'a ShipHull,
+    pub(super) field: &'a IceField,
+    pub(super) prepared: &'a Prepared,
+    pub(super) duration: Option<Real>,
+    pub(super) out: &'a Path,
+    pub(super) checkpoint_every_s: Real,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -149,6 +149,13 @@ pub fn run(args: Args) -> Result<()> {
     let Some(ship) = &s.ship else {
         bail!("{} has no [ship]: nothing to run", loaded.origin);
     };
+    if matches!(s.flow, scene::Flow::Openfoam(_)) {
+        bail!(
+            "{}: flow model `openfoam` runs coupled to OpenFOAM: `packice serve` (started by \
+             foam_case/Allrun); `packice run` takes `still`, `potential` or `recorded`",
+            loaded.origin
+        );
+    }
     let speeds = manifest.speeds.clone();
     let threads = match args.threads {
         Some(0) => bail!("--threads must be at least 1"),
@@ -246,27 +253,12 @@ pub fn run(args: Args) -> Result<()> {
     for (k, r) in results.into_iter().enumerate() {
         match r {
             Some(Ok(r)) => {
-                let ow = open[k].holtrop_mennen_n;
-                summary.speeds.push(SpeedSummary {
-                    speed_mps: r.speed_mps,
-                    froude: r.speed_mps / (GRAVITY_MPS2 * hull.lpp_m).sqrt(),
-                    ice_resistance_n: r.ice_resistance_n,
-                    open_water_resistance_n: ow,
-                    total_resistance_n: r.ice_resistance_n.map(|m| m.mean + ow),
-                    window_s: r.window_s,
-                    wall_s: r.wall_s,
-                    steps: r.steps,
-                    dt_s: r.dt_s,
-                    finished: r.finished,
-                    max_hull_overlap_m: r.max_hull_overlap_m,
-                    floes: r.floes,
-                    ice_mass_kg: r.ice_mass_kg,
-                    channel: r.channel,
-                    floe_steps: r.floe_steps,
-                    neighbour_builds: r.neighbour_builds,
-                    coast_violations: r.coast_violations,
-                    stage_seconds: r.stage_seconds,
-                });
+                summary.speeds.push(SpeedSummary::new(
+                    &r,
+                    open[k].holtrop_mennen_n,
+                    hull.lpp_m,
+                    None,
+                ));
             }
             Some(Err(e)) => errors.push(format!("U = {} m/s: {e:#}", speeds[k])),
             None => errors.push(format!("U = {} m/s: not run", speeds[k])),
@@ -404,7 +396,7 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
 }
 
 /// Writes the next frame of a speed: floes and hull as VTK, the top view as PNG.
-fn write_frame(
+pub(super) fn write_frame(
     shared: &Shared,
     runner: &SpeedRunner,
     dir: &Path,
@@ -459,7 +451,7 @@ fn write_frame(
     Ok(())
 }
 
-fn print_table(summary: &Summary, thickness_m: Real) {
+pub(super) fn print_table(summary: &Summary, thickness_m: Real) {
     println!(
         "{:>7}  {:>6}  {:>17}  {:>11}  {:>9}  {:>13}  {:>8}  {:>8}  {:>13}",
         "U (m/s)",
@@ -511,7 +503,7 @@ fn print_table(summary: &Summary, thickness_m: Real) {
     }
 }
 
-fn write_timeseries(path: &Path, r: &SpeedRun) -> Result<()> {
+pub(super) fn write_timeseries(path: &Path, r: &SpeedRun) -> Result<()> {
     let file =
         std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
     let mut w = std::io::BufWriter::new(file);

@@ -9,7 +9,10 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use packice::dem::counters::StageSeconds;
+use packice::math::GRAVITY_MPS2;
 use packice::run::channel::ChannelReport;
+use packice::run::coupled::CoupledReport;
+use packice::run::speed::SpeedRun;
 use packice::scene::{self, LoadedScene, SceneOrigin};
 use packice::stats::MeanWithInterval;
 
@@ -82,6 +85,47 @@ pub struct SpeedSummary {
     pub neighbour_builds: usize,
     pub coast_violations: usize,
     pub stage_seconds: StageSeconds,
+    /// The coupled mode's CFD open-water resistance and what the coupling did (absent in
+    /// runs on an embedded flow).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coupled: Option<CoupledReport>,
+}
+
+impl SpeedSummary {
+    /// A speed's line from its outcome, with the Holtrop-Mennen open-water resistance
+    /// `holtrop_mennen_n` and, in the coupled mode, the CFD's (which the total then uses).
+    pub fn new(
+        r: &SpeedRun,
+        holtrop_mennen_n: f64,
+        lpp_m: f64,
+        coupled: Option<CoupledReport>,
+    ) -> Self {
+        let open_water = coupled
+            .as_ref()
+            .and_then(|c| c.open_water_cfd_n)
+            .map_or(holtrop_mennen_n, |m| m.mean);
+        SpeedSummary {
+            speed_mps: r.speed_mps,
+            froude: r.speed_mps / (GRAVITY_MPS2 * lpp_m).sqrt(),
+            ice_resistance_n: r.ice_resistance_n,
+            open_water_resistance_n: holtrop_mennen_n,
+            total_resistance_n: r.ice_resistance_n.map(|m| m.mean + open_water),
+            window_s: r.window_s,
+            wall_s: r.wall_s,
+            steps: r.steps,
+            dt_s: r.dt_s,
+            finished: r.finished,
+            max_hull_overlap_m: r.max_hull_overlap_m,
+            floes: r.floes,
+            ice_mass_kg: r.ice_mass_kg,
+            channel: r.channel,
+            floe_steps: r.floe_steps,
+            neighbour_builds: r.neighbour_builds,
+            coast_violations: r.coast_violations,
+            stage_seconds: r.stage_seconds,
+            coupled,
+        }
+    }
 }
 
 /// `summary.json`: the run's results, per speed.

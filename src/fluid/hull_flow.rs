@@ -9,6 +9,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::panel::PanelSolution;
+use super::ship_grid::ShipGrid;
 use super::{FlowField, FluidSample};
 use crate::math::{Real, Vector3};
 
@@ -25,13 +26,9 @@ pub struct HullFlow {
 /// The induced velocity per unit ship speed on a horizontal grid in the hull's frame (the same
 /// for every speed: the double-body flow scales with it).
 pub struct UnitFlowTable {
-    x0: Real,
-    y0: Real,
-    step: Real,
-    nx: usize,
-    ny: usize,
+    grid: ShipGrid,
     /// Induced velocity per unit speed at the grid points (row-major in x).
-    grid: Vec<Vector3>,
+    values: Vec<Vector3>,
 }
 
 impl HullFlow {
@@ -83,41 +80,24 @@ impl UnitFlowTable {
             }
         }
         let (x0, y0) = (xmin - margin_m, -(ymax + margin_m));
-        let nx = ((xmax + margin_m - x0) / step_m).ceil() as usize + 1;
-        let ny = ((-2.0 * y0) / step_m).ceil() as usize + 1;
+        let grid = ShipGrid::covering(x0, xmax + margin_m, y0, -y0, step_m);
         let z = -depth_m;
         // Points inside the hull's waterline carry no floes; they are tabulated all the same.
-        let grid: Vec<Vector3> = (0..nx * ny)
+        let values: Vec<Vector3> = (0..grid.len())
             .into_par_iter()
             .map(|k| {
-                let (i, j) = (k % nx, k / nx);
-                let p = Vector3::new(x0 + i as Real * step_m, y0 + j as Real * step_m, z);
-                solution.velocity(&p)
+                let (x, y) = grid.node(k);
+                solution.velocity(&Vector3::new(x, y, z))
             })
             .collect();
-        UnitFlowTable {
-            x0,
-            y0,
-            step: step_m,
-            nx,
-            ny,
-            grid,
-        }
+        UnitFlowTable { grid, values }
     }
 
     /// Induced velocity per unit speed at (x, y) of the hull frame, interpolated.
     pub fn unit_velocity(&self, x: Real, y: Real) -> Vector3 {
-        let (u, v) = ((x - self.x0) / self.step, (y - self.y0) / self.step);
-        if u < 0.0 || v < 0.0 || u >= (self.nx - 1) as Real || v >= (self.ny - 1) as Real {
-            return Vector3::zeros();
-        }
-        let (i, j) = (u as usize, v as usize);
-        let (fu, fv) = (u - i as Real, v - j as Real);
-        let at = |i: usize, j: usize| self.grid[j * self.nx + i];
-        at(i, j) * ((1.0 - fu) * (1.0 - fv))
-            + at(i + 1, j) * (fu * (1.0 - fv))
-            + at(i, j + 1) * ((1.0 - fu) * fv)
-            + at(i + 1, j + 1) * (fu * fv)
+        self.grid
+            .interpolate(&self.values, x, y)
+            .unwrap_or_else(Vector3::zeros)
     }
 }
 

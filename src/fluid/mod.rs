@@ -9,6 +9,8 @@
 pub mod floe_forces;
 pub mod hull_flow;
 pub mod panel;
+pub mod sampled;
+pub mod ship_grid;
 
 use crate::math::{Real, Vector3};
 

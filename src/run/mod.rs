@@ -3,6 +3,7 @@
 //! longitudinal ship-ice contact force once the whole ship is in the ice.
 
 pub mod channel;
+pub mod coupled;
 pub mod ensemble;
 pub mod speed;
 pub mod world;

@@ -22,11 +22,12 @@ use crate::dem::walls::Wall;
 use crate::fluid::floe_forces::{FloeFluidForces, HydroCoefficients};
 use crate::fluid::hull_flow::{HullFlow, UnitFlowTable};
 use crate::fluid::panel::{PanelSolution, wetted_panels};
+use crate::fluid::sampled::Recording;
 use crate::fluid::{FlowField, StillWater};
 use crate::hull::ShipHull;
 use crate::hydrostatics::Particulars;
 use crate::ice_field::IceField;
-use crate::math::{Pose, Real, Vector3};
+use crate::math::{Pose, Real, Vector2, Vector3};
 use crate::output::vtk::PvdEntry;
 use crate::scene::{DEFAULT_KG_FRACTION_OF_DEPTH, Flow, Scene};
 use crate::ship::{ShipBody, ShipState};
@@ -100,6 +101,8 @@ pub struct SpeedRun {
 pub struct Prepared {
     /// The potential flow around the hull per unit speed, if the scene's flow model needs it.
     pub unit_flow: Option<Arc<UnitFlowTable>>,
+    /// The recorded flows, if the scene replays them.
+    pub recordings: Vec<Recording>,
 }
 
 impl Prepared {
@@ -114,8 +117,51 @@ impl Prepared {
             }
             _ => None,
         };
-        Ok(Prepared { unit_flow })
+        let recordings = match &scene.flow {
+            Flow::Recorded { path } => read_recordings(path)?,
+            _ => Vec::new(),
+        };
+        Ok(Prepared {
+            unit_flow,
+            recordings,
+        })
     }
+
+    /// The recording made at `speed`, if there is one.
+    pub fn recording(&self, speed: Real) -> Option<&Recording> {
+        self.recordings
+            .iter()
+            .find(|r| (r.speed_mps - speed).abs() <= 1e-9 * speed)
+    }
+
+    /// The speeds recorded, m/s.
+    pub fn recorded_speeds(&self) -> Vec<Real> {
+        self.recordings.iter().map(|r| r.speed_mps).collect()
+    }
+}
+
+/// The recording at `path`, or every `flow_U*.json` in the folder `path`.
+fn read_recordings(path: &std::path::Path) -> Result<Vec<Recording>> {
+    if !path.is_dir() {
+        return Ok(vec![Recording::read(path)?]);
+    }
+    let mut files: Vec<_> = std::fs::read_dir(path)
+        .map_err(|e| Error::io("reading", path, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("flow_U") && n.ends_with(".json"))
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(Error::Setup(format!(
+            "the folder `{}` holds no flow recording (flow_U<speed>.json)",
+            path.display()
+        )));
+    }
+    files.iter().map(|f| Recording::read(f)).collect()
 }
 
 /// The loop's own state (beside the floes and the ship): what a checkpoint must keep.
@@ -230,6 +276,20 @@ pub struct SpeedRunner {
     beam_m: Real,
     field_x_m: (Real, Real),
     field_half_width_m: Real,
+    start_ap_x_m: Real,
+    end_time_s: Real,
+    dem_dt_max_s: Real,
+    driver: ShipDriver,
+}
+
+/// What moves the ship between coupling intervals.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum ShipDriver {
+    /// packice's own body model, every `time.fluid_interval_s`.
+    Embedded,
+    /// The coupled mode, every CFD step (see [`crate::run::coupled`]): the hull also turns
+    /// within an interval, as the CFD mesh does.
+    Cfd,
 }
 
 impl SpeedRunner {
@@ -296,11 +356,19 @@ impl SpeedRunner {
                     .ok_or_else(|| Error::Setup("the potential flow was not prepared".into()))?;
                 Box::new(HullFlow::with_table(table, speed, ap_x))
             }
-            Flow::Openfoam { .. } => {
-                return Err(Error::Setup(
-                    "flow model `openfoam` runs in the coupled mode, not in `packice run`".into(),
-                ));
+            Flow::Recorded { path } => {
+                let recording = prepared.recording(speed).ok_or_else(|| {
+                    Error::Setup(format!(
+                        "`{}` holds no flow recorded at {speed} m/s (recorded: {:?} m/s)",
+                        path.display(),
+                        prepared.recorded_speeds()
+                    ))
+                })?;
+                let start = Vector2::new(ship.g.x - body.cog_body.x, ship.g.y);
+                Box::new(recording.replay(start))
             }
+            // NOTE: the coupled driver replaces this with the CFD's samples every CFD step.
+            Flow::Openfoam(_) => Box::new(StillWater),
         };
         let water = FloeFluidForces::new(&sim, BoxedFlow(flow), rho, coefficients);
 
@@ -328,6 +396,7 @@ impl SpeedRunner {
             sim.coast_margin_m = Some(COAST_MARGIN_FRACTION_OF_H * field.spec.thickness_m);
         }
         let mass0 = sim.bodies.mass.iter().sum();
+        let dt_max = sim.dt;
         Ok(SpeedRunner {
             speed_mps: speed,
             steps: (end_time / sim.dt).ceil() as usize,
@@ -359,6 +428,13 @@ impl SpeedRunner {
             beam_m: hull.beam_m,
             field_x_m: (ice_start, ice_end),
             field_half_width_m: 0.5 * (field.spec.area.max.y - field.spec.area.min.y),
+            start_ap_x_m: ap_x,
+            end_time_s: end_time,
+            dem_dt_max_s: dt_max,
+            driver: match scene.flow {
+                Flow::Openfoam(_) => ShipDriver::Cfd,
+                _ => ShipDriver::Embedded,
+            },
         })
     }
 
@@ -438,20 +514,52 @@ impl SpeedRunner {
     }
 
     fn dem_step(&mut self) -> Result<()> {
+        self.ice_step()?;
+        let p = &self.progress;
+        if p.since_ship == self.sub || p.step == self.steps {
+            let (f_mean, m_mean, dt) = self.take_interval();
+            self.body.step(
+                &self.hull_mesh,
+                &mut self.progress.ship,
+                self.rho,
+                (f_mean, m_mean),
+                dt,
+            );
+            self.record_interval(f_mean, m_mean);
+        }
+        Ok(())
+    }
+
+    /// One DEM step of the floes against the hull, which moves from the ship's state at the
+    /// interval's start with its velocities.
+    fn ice_step(&mut self) -> Result<()> {
         let p = &mut self.progress;
         let sim = &mut self.sim;
         let state = &mut p.ship;
-        let lead = state.v * (p.since_ship as Real * sim.dt);
-        let rotation = self.body.rotation(state);
-        let origin = self.body.to_tank(state, &Vector3::zeros()) + lead;
+        let lead_s = p.since_ship as Real * sim.dt;
+        let lead = state.v * lead_s;
+        let (rotation, origin) = match self.driver {
+            ShipDriver::Embedded => (
+                self.body.rotation(state),
+                self.body.to_tank(state, &Vector3::zeros()) + lead,
+            ),
+            // The motion of `coupling/PROTOCOL.md`: G moves and the angles turn at constant
+            // rates from the interval's start.
+            ShipDriver::Cfd => {
+                let a = state.angles + state.w * lead_s;
+                let r = crate::math::Rotation::from_euler_angles(a.x, a.y, a.z);
+                (r, state.g + lead - r * self.body.cog_body)
+            }
+        };
         let hull_c = sim.hull.as_mut().expect("run has a hull");
         hull_c.pose = Pose::from_parts(origin.into(), rotation);
-        hull_c.velocity = state.v + state.w.cross(&(origin - state.g - lead));
+        let arm = origin - state.g - lead;
+        hull_c.velocity = state.v + state.w.cross(&arm);
         hull_c.angular_velocity = state.w;
         sim.step_with(&self.water)
             .map_err(|e| Error::Blowup(e.to_string()))?;
         let f = sim.hull_forces.force;
-        let m_g = sim.hull_forces.moment + (origin - state.g - lead).cross(&f);
+        let m_g = sim.hull_forces.moment + arm.cross(&f);
         p.max_overlap_m = p.max_overlap_m.max(sim.hull_forces.max_overlap_m);
         for d in 0..3 {
             p.f_sum[d] += f[d];
@@ -459,45 +567,92 @@ impl SpeedRunner {
         }
         p.since_ship += 1;
         p.step += 1;
-        if p.since_ship == self.sub || p.step == self.steps {
-            let k = p.since_ship as Real;
-            let f_mean = Vector3::from(p.f_sum) / k;
-            let m_mean = Vector3::from(p.m_sum) / k;
-            self.body.step(
-                &self.hull_mesh,
-                state,
-                self.rho,
-                (f_mean, m_mean),
-                k * sim.dt,
-            );
-            p.f_sum = [0.0; 3];
-            p.m_sum = [0.0; 3];
-            p.since_ship = 0;
-            let t = sim.time;
-            if t >= self.window.0 && t <= self.window.1 {
-                p.resistance.push(-f_mean.x);
-                if let Some(rule) = &self.precision
-                    && rule.met(t - self.window.0, &p.resistance, self.sub as Real * sim.dt)
-                {
-                    p.window_closed_s = Some(t);
-                }
-            }
-            let bow = self
-                .body
-                .to_tank(state, &Vector3::new(self.bow_local_x, 0.0, 0.0));
-            p.samples.push(Sample {
-                t_s: t,
-                bow_x_m: bow.x,
-                heave_m: state.g.z - self.g0.z,
-                pitch_rad: state.angles.y,
-                ice_force_n: f_mean.into(),
-                ice_moment_nm: m_mean.into(),
-                hull_contacts: sim.hull_forces.contacts,
-                floes_awake: sim.awake_count(),
-                wall_s: p.wall_before_s + self.started.elapsed().as_secs_f64(),
-            });
-        }
         Ok(())
+    }
+
+    /// The mean ice force and moment about G of the DEM steps since the ship's last step,
+    /// and their duration; the sums start again.
+    fn take_interval(&mut self) -> (Vector3, Vector3, Real) {
+        let p = &mut self.progress;
+        let k = p.since_ship as Real;
+        let f_mean = Vector3::from(p.f_sum) / k;
+        let m_mean = Vector3::from(p.m_sum) / k;
+        p.f_sum = [0.0; 3];
+        p.m_sum = [0.0; 3];
+        p.since_ship = 0;
+        (f_mean, m_mean, k * self.sim.dt)
+    }
+
+    /// Records the interval that ends now, with its mean ice force and moment: the window's
+    /// resistance, the precision rule, the time series.
+    fn record_interval(&mut self, f_mean: Vector3, m_mean: Vector3) {
+        let p = &mut self.progress;
+        let sim = &self.sim;
+        let state = &p.ship;
+        let t = sim.time;
+        if t >= self.window.0 && t <= self.window.1 {
+            p.resistance.push(-f_mean.x);
+            if let Some(rule) = &self.precision
+                && rule.met(t - self.window.0, &p.resistance, self.sub as Real * sim.dt)
+            {
+                p.window_closed_s = Some(t);
+            }
+        }
+        let bow = self
+            .body
+            .to_tank(state, &Vector3::new(self.bow_local_x, 0.0, 0.0));
+        p.samples.push(Sample {
+            t_s: t,
+            bow_x_m: bow.x,
+            heave_m: state.g.z - self.g0.z,
+            pitch_rad: state.angles.y,
+            ice_force_n: f_mean.into(),
+            ice_moment_nm: m_mean.into(),
+            hull_contacts: sim.hull_forces.contacts,
+            floes_awake: sim.awake_count(),
+            wall_s: p.wall_before_s + self.started.elapsed().as_secs_f64(),
+        });
+    }
+
+    /// Runs the floes over `duration_s` in as few equal DEM steps as the stable step
+    /// allows, the hull moving from the ship's state with its velocities (the coupled mode's
+    /// interval: one CFD step); returns the mean ice force and its moment about G. The ship's
+    /// state is left at the interval's start, for the caller to move.
+    pub fn ice_interval(&mut self, duration_s: Real) -> Result<(Vector3, Vector3)> {
+        let n = (duration_s / self.dem_dt_max_s).ceil().max(1.0);
+        self.sim.dt = duration_s / n;
+        self.sub = n as usize;
+        for _ in 0..self.sub {
+            self.ice_step()?;
+        }
+        let (f, m, _) = self.take_interval();
+        Ok((f, m))
+    }
+
+    /// Records the coupled interval that ends now (see [`Self::ice_interval`]).
+    pub fn end_coupled_interval(&mut self, f_mean: Vector3, m_mean: Vector3) {
+        self.record_interval(f_mean, m_mean);
+    }
+
+    /// The ship's body.
+    pub fn body(&self) -> &ShipBody {
+        &self.body
+    }
+
+    /// Tank x of the AP at the start, m.
+    pub fn start_ap_x_m(&self) -> Real {
+        self.start_ap_x_m
+    }
+
+    /// Whether the coupled mode has reached the speed's end (its duration, the bow out of
+    /// the ice, or the precision rule).
+    pub fn reached_end(&self) -> bool {
+        self.sim.time >= self.end_time_s - 1e-9 || self.progress.window_closed_s.is_some()
+    }
+
+    /// Replaces the flow the floes feel (the coupled mode's samples of each CFD step).
+    pub fn set_flow(&mut self, flow: Box<dyn FlowField + Send>) {
+        self.water.flow = BoxedFlow(flow);
     }
 
     /// The floes' top views now.
@@ -563,7 +718,10 @@ impl SpeedRunner {
             neighbour_builds: self.sim.neighbour_builds(),
             coast_violations: self.sim.coast_violations,
             channel,
-            finished: p.step >= self.steps || p.window_closed_s.is_some(),
+            finished: match self.driver {
+                ShipDriver::Embedded => p.step >= self.steps || p.window_closed_s.is_some(),
+                ShipDriver::Cfd => self.reached_end(),
+            },
         }
     }
 }

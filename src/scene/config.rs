@@ -6,6 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::math::Real;
+
 use super::bounded::{
     Finite, NonNegative, OpenFraction, PoissonRatio, Positive, Probability, Restitution,
 };
@@ -419,15 +421,72 @@ pub enum Flow {
     /// Steady double-body potential flow around the hull.
     #[default]
     Potential,
-    /// Coupled to OpenFOAM over ZeroMQ.
-    Openfoam {
-        /// ZeroMQ endpoint packice listens on.
-        #[serde(default = "default_endpoint")]
-        endpoint: String,
-        /// Seconds to wait for the peer before giving up.
-        #[serde(default = "default_timeout")]
-        timeout_s: Positive,
+    /// Coupled to OpenFOAM over ZeroMQ (`packice serve`; see `coupling/PROTOCOL.md`).
+    Openfoam(OpenfoamFlow),
+    /// The flow a coupled run recorded (`packice serve` writes `flow_U<speed>.json`),
+    /// replayed at the cost of an embedded model.
+    Recorded {
+        /// A recording, or a folder of them (one per speed; each speed of the run uses the
+        /// one recorded at that speed). A relative path is taken from the current folder.
+        path: std::path::PathBuf,
     },
+}
+
+/// The coupled mode's settings.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpenfoamFlow {
+    /// ZeroMQ endpoint packice listens on.
+    #[serde(default = "default_endpoint")]
+    pub endpoint: String,
+    /// Seconds to wait for each message of the solver (the first included) before giving up.
+    #[serde(default = "default_timeout")]
+    pub timeout_s: Positive,
+    /// The hull's patch in the CFD mesh.
+    #[serde(default = "default_patch")]
+    pub hull_patch: String,
+    /// The surge speed rises from 0 to U over this time (half a cosine), and heave and pitch
+    /// are held until it has: an impulsive start sends a pressure wave through the
+    /// incompressible water that the ship's free modes should not feel.
+    #[serde(default = "default_ramp")]
+    pub ramp_s: NonNegative,
+    /// Spacing of the grid of sample points in the ship's frame, m (about the CFD cells':
+    /// finer sampling adds no information).
+    #[serde(default = "default_sample_spacing")]
+    pub sample_spacing_m: Positive,
+    /// How far the sample grid reaches around the hull's waterline, m.
+    #[serde(default = "default_sample_margin")]
+    pub sample_margin_m: Positive,
+    /// The free surface is looked for from -this to +this, m.
+    #[serde(default = "default_surface_range")]
+    pub surface_range_m: Positive,
+    /// Probes of the surface on each vertical line.
+    #[serde(default = "default_surface_probes")]
+    pub surface_probes: u32,
+    /// The flow is recorded (averaged) from this time on, s.
+    #[serde(default = "default_record_after")]
+    pub record_after_s: NonNegative,
+    /// Extra points, fixed in the tank frame, whose samples are written to `probes_U*.csv`
+    /// (to compare with OpenFOAM's own `probes`), m.
+    #[serde(default)]
+    pub probes: Vec<[Real; 3]>,
+}
+
+impl Default for OpenfoamFlow {
+    fn default() -> Self {
+        OpenfoamFlow {
+            endpoint: default_endpoint(),
+            timeout_s: default_timeout(),
+            hull_patch: default_patch(),
+            ramp_s: default_ramp(),
+            sample_spacing_m: default_sample_spacing(),
+            sample_margin_m: default_sample_margin(),
+            surface_range_m: default_surface_range(),
+            surface_probes: default_surface_probes(),
+            record_after_s: default_record_after(),
+            probes: Vec::new(),
+        }
+    }
 }
 
 fn default_endpoint() -> String {
@@ -436,6 +495,34 @@ fn default_endpoint() -> String {
 
 fn default_timeout() -> Positive {
     Positive::new(120.0).expect("constant")
+}
+
+fn default_patch() -> String {
+    "hull".to_owned()
+}
+
+fn default_ramp() -> NonNegative {
+    NonNegative::new(0.5).expect("constant")
+}
+
+fn default_sample_spacing() -> Positive {
+    Positive::new(0.1).expect("constant")
+}
+
+fn default_sample_margin() -> Positive {
+    Positive::new(1.5).expect("constant")
+}
+
+fn default_surface_range() -> Positive {
+    Positive::new(0.1).expect("constant")
+}
+
+fn default_surface_probes() -> u32 {
+    21
+}
+
+fn default_record_after() -> NonNegative {
+    NonNegative::new(1.0).expect("constant")
 }
 
 /// What is written besides the summary.

@@ -1,0 +1,440 @@
+//! `packice serve SCENE --speed U`: the coupled mode. packice listens on the scene's endpoint
+//! for OpenFOAM's function object (`coupling/`, started by `foam_case/Allrun`), answers each
+//! CFD step (see `packice::run::coupled`) and writes the same run folder as `packice run`,
+//! plus the CFD's forces (`cfd_U*.csv`), the probes' samples (`probes_U*.csv`) and the flow
+//! recording (`flow_U*.json`, for `flow.model = "recorded"`).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::{Context, Result, bail};
+
+use packice::coupling::link::{CfdLink, LinkError};
+use packice::coupling::protocol::{self, Body, Message, PROTOCOL_VERSION};
+use packice::hull;
+use packice::ice_field::{self, FieldSpec};
+use packice::math::Real;
+use packice::open_water;
+use packice::output::run_view;
+use packice::output::vtk;
+use packice::run::coupled::{Answer, CoupledSpeed, refusal};
+use packice::run::speed::{FrameLog, Prepared};
+use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Flow, OpenfoamFlow, Positive};
+
+use super::run::{Shared, print_table, write_frame, write_timeseries};
+use super::run_folder::{RunManifest, SpeedSummary, Summary};
+
+/// Raised by Ctrl-C: the next request is answered with a stop and the outputs are written.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// How long packice waits for the solver's goodbye after it has told the solver to stop.
+const GOODBYE_WAIT_S: f64 = 10.0;
+
+/// Arguments of `packice serve`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Built-in scene name or path to a scene file; its `[flow]` settings are used if its
+    /// model is `openfoam`, the coupled defaults otherwise (its ship, ice and outputs always).
+    #[arg(default_value = "quick")]
+    scene: String,
+    /// Ship speed, m/s (one speed per CFD run).
+    #[arg(long)]
+    speed: f64,
+    /// Output folder [default: run-<scene name>-coupled].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// ZeroMQ endpoint to listen on [default: the scene's `flow.endpoint`,
+    /// tcp://127.0.0.1:5555].
+    #[arg(long)]
+    endpoint: Option<String>,
+    /// Seconds to wait for each message of the solver [default: the scene's
+    /// `flow.timeout_s`, 120].
+    #[arg(long)]
+    timeout: Option<f64>,
+    /// Simulated seconds at most [default: until the bow has left the ice, or the solver
+    /// ends].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Simulated seconds between checkpoints.
+    #[arg(long, default_value_t = 1.0)]
+    checkpoint_every: f64,
+    /// Generate the ice field from this seed instead of the scene's `seed`.
+    #[arg(long)]
+    seed: Option<u64>,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let speed = args.speed;
+    if !(speed > 0.0 && speed.is_finite()) {
+        bail!("--speed: {speed} is not a positive speed");
+    }
+    if args.duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
+        bail!("--duration must be a positive number of seconds");
+    }
+    if !(args.checkpoint_every > 0.0 && args.checkpoint_every.is_finite()) {
+        bail!("--checkpoint-every must be a positive number of seconds");
+    }
+    let mut loaded = scene::load(&args.scene)?;
+    if let Some(seed) = args.seed {
+        loaded.scene.seed = seed;
+    }
+    let mut cfg = match &loaded.scene.flow {
+        Flow::Openfoam(cfg) => cfg.clone(),
+        _ => OpenfoamFlow::default(),
+    };
+    if let Some(e) = &args.endpoint {
+        cfg.endpoint = e.clone();
+    }
+    if let Some(t) = args.timeout {
+        cfg.timeout_s = Positive::new(t)
+            .with_context(|| format!("--timeout: {t} is not a positive number of seconds"))?;
+    }
+    loaded.scene.flow = Flow::Openfoam(cfg.clone());
+    let s = &loaded.scene;
+    let Some(ship) = &s.ship else {
+        bail!("{} has no [ship]: nothing to run", loaded.origin);
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("run-{}-coupled", s.name)));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating `{}`", out.display()))?;
+    for sub in ["results", "checkpoints", "frames"] {
+        let dir = out.join(sub);
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)
+                .with_context(|| format!("clearing `{}`", dir.display()))?;
+        }
+    }
+    for sub in ["results", "checkpoints"] {
+        let dir = out.join(sub);
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
+    }
+    RunManifest {
+        packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+        scene_arg: args.scene.clone(),
+        scene_source: loaded.source.clone(),
+        speeds: vec![speed],
+        duration_s: args.duration,
+        seed: args.seed,
+    }
+    .write(&out)?;
+    ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("stopping at the next CFD step (Ctrl-C again to quit at once)");
+    })
+    .context("installing the Ctrl-C handler")?;
+
+    let hull = hull::from_scene(&loaded)?.expect("a ship has a hull");
+    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
+    let kg = ship
+        .kg_m
+        .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
+    let h = open_water::design_hydrostatics(&hull, &s.water, kg);
+    let open = open_water::resistance_curve(&hull, &h, &s.water, &[speed]);
+    let prepared = Prepared::new(s, &hull, &field)?;
+    let shared = Shared {
+        scene: s,
+        hull: &hull,
+        field: &field,
+        prepared: &prepared,
+        duration: args.duration,
+        out: &out,
+        checkpoint_every_s: args.checkpoint_every,
+    };
+    let mut coupled = CoupledSpeed::new(s, &hull, &field, &prepared, speed, args.duration)?;
+    let link = CfdLink::bind(&cfg.endpoint, Duration::from_secs_f64(cfg.timeout_s.get()))
+        .with_context(|| format!("listening on {}", cfg.endpoint))?;
+    println!(
+        "{}: {} floes at {speed} m/s; waiting for OpenFOAM on {} (timeout {} s); writing {}",
+        s.name,
+        field.floes.len(),
+        link.endpoint(),
+        cfg.timeout_s,
+        out.display()
+    );
+    let (frames, result) = match serve(&link, &mut coupled, &shared, speed) {
+        Ok((frames, why)) => (frames, Ok(why)),
+        Err((frames, e)) => (frames, Err(e)),
+    };
+    let tag = format!("U{speed:.3}");
+    if result.is_err() {
+        // A checkpoint of the state the failure found, beside the outputs.
+        let mut checkpoint = coupled.runner.checkpoint();
+        checkpoint.frames = frames.clone();
+        checkpoint.write(&out.join("checkpoints").join(format!("{tag}.ckpt")))?;
+    }
+    let ended = match &result {
+        Ok(why) => why.clone(),
+        Err(e) => format!("failed: {e:#}"),
+    };
+    write_outputs(&shared, coupled, frames, Some(ended), &open[0], &tag)?;
+    match result {
+        Ok(why) => {
+            println!("coupled run ended: {why}");
+            Ok(())
+        }
+        Err(e) => Err(e.context(format!(
+            "the coupled run stopped; its outputs and a checkpoint are in `{}`",
+            out.display()
+        ))),
+    }
+}
+
+type Outcome = std::result::Result<(FrameLog, String), (FrameLog, anyhow::Error)>;
+
+/// Answers the solver until the run ends; returns the frames written and why it ended.
+fn serve(link: &CfdLink, coupled: &mut CoupledSpeed, shared: &Shared, speed: Real) -> Outcome {
+    let tag = format!("U{speed:.3}");
+    let dir = shared.out.join("frames").join(&tag);
+    let mut frames = FrameLog::default();
+    let s = shared.scene;
+    if s.output.vtk || s.output.png {
+        if let Err(e) = std::fs::create_dir_all(&dir) {
+            return Err((
+                frames,
+                anyhow::Error::from(e).context("creating the frames folder"),
+            ));
+        }
+    }
+    let frame_every = s.output.frame_interval_s.get();
+    let checkpoint_path = shared.out.join("checkpoints").join(format!("{tag}.ckpt"));
+    let mut next_checkpoint_s = shared.checkpoint_every_s;
+    loop {
+        let runner = &coupled.runner;
+        if (s.output.vtk || s.output.png) && runner.sim.time + 0.5 * runner.sim.dt >= frames.next_s
+        {
+            if let Err(e) = write_frame(shared, runner, &dir, &tag, &mut frames) {
+                return Err((frames, e));
+            }
+            frames.next_s += frame_every;
+            if s.output.vtk {
+                let pvd = shared.out.join(format!("frames_{tag}.pvd"));
+                if let Err(e) = vtk::write_pvd(&frames.entries, &pvd) {
+                    return Err((frames, e.into()));
+                }
+            }
+        }
+        if runner.sim.time >= next_checkpoint_s {
+            let mut checkpoint = runner.checkpoint();
+            checkpoint.frames = frames.clone();
+            if let Err(e) = checkpoint.write(&checkpoint_path) {
+                return Err((frames, e.into()));
+            }
+            next_checkpoint_s = runner.sim.time + shared.checkpoint_every_s;
+        }
+        let request = match link.receive() {
+            Ok(r) => r,
+            Err(e) => return Err((frames, e.into())),
+        };
+        let message = match request.message {
+            Ok(m) => m,
+            Err(e) => {
+                // Say why to the solver too: another version, or a message it cannot read.
+                let why = match request
+                    .frames
+                    .first()
+                    .and_then(|f| protocol::peek_version(f))
+                {
+                    Some(v) if v != u64::from(PROTOCOL_VERSION) => {
+                        format!("protocol version {v} asked, packice speaks {PROTOCOL_VERSION}")
+                    }
+                    _ => e.to_string(),
+                };
+                let _ = link.reply(&refusal(&why));
+                return Err((frames, anyhow::anyhow!("refused the solver: {why}")));
+            }
+        };
+        if STOP.load(Ordering::Relaxed) {
+            let why = "packice was interrupted (Ctrl-C)".to_owned();
+            let _ = link.reply(&Message::new(Body::Stop {
+                ok: false,
+                reason: why.clone(),
+            }));
+            return Err((frames, anyhow::anyhow!(why)));
+        }
+        let answer = match coupled.answer(&message) {
+            Ok(a) => a,
+            Err(e) => {
+                let why = format!("packice failed: {e}");
+                let _ = link.reply(&Message::new(Body::Stop {
+                    ok: false,
+                    reason: why.clone(),
+                }));
+                return Err((frames, anyhow::anyhow!(why)));
+            }
+        };
+        match answer {
+            Answer::Continue(reply) => {
+                if let Err(e) = link.reply(&reply) {
+                    return Err((frames, e.into()));
+                }
+            }
+            Answer::Last(reply, why) => {
+                if let Err(e) = link.reply(&reply) {
+                    return Err((frames, e.into()));
+                }
+                return match reply.body {
+                    Body::Refuse { .. } => Err((frames, anyhow::anyhow!("{why}"))),
+                    Body::Stop { .. } => {
+                        await_goodbye(link);
+                        Ok((frames, why))
+                    }
+                    _ => Ok((frames, why)),
+                };
+            }
+        }
+    }
+}
+
+/// After a stop the solver ends and may say goodbye: answer it, if it comes soon.
+fn await_goodbye(link: &CfdLink) {
+    let wait = Duration::from_secs_f64(GOODBYE_WAIT_S);
+    let started = std::time::Instant::now();
+    while started.elapsed() < wait {
+        match link.receive() {
+            Ok(request) => {
+                let reply = match &request.message {
+                    Ok(Message {
+                        body: Body::Goodbye { .. },
+                        ..
+                    }) => Message::new(Body::Goodbye {
+                        time: None,
+                        reason: None,
+                    }),
+                    _ => Message::new(Body::Stop {
+                        ok: true,
+                        reason: "the run has ended".into(),
+                    }),
+                };
+                let done = matches!(reply.body, Body::Goodbye { .. });
+                if link.reply(&reply).is_err() || done {
+                    return;
+                }
+            }
+            Err(LinkError::Timeout { .. }) | Err(_) => return,
+        }
+    }
+}
+
+/// Writes what `packice run` writes for a speed, and the coupled mode's own files.
+fn write_outputs(
+    shared: &Shared,
+    coupled: CoupledSpeed,
+    mut frames: FrameLog,
+    ended: Option<String>,
+    open: &open_water::OpenWaterPoint,
+    tag: &str,
+) -> Result<()> {
+    let out = shared.out;
+    let s = shared.scene;
+    if s.output.vtk || s.output.png {
+        let dir = out.join("frames").join(tag);
+        write_frame(shared, &coupled.runner, &dir, tag, &mut frames)?;
+    }
+    if s.output.vtk {
+        vtk::write_pvd(&frames.entries, &out.join(format!("frames_{tag}.pvd")))?;
+    }
+    write_cfd_log(&out.join(format!("cfd_{tag}.csv")), &coupled)?;
+    write_probe_log(&out.join(format!("probes_{tag}.csv")), &coupled)?;
+    if let Some(recording) = coupled.recording() {
+        recording.write(&out.join(format!("flow_{tag}.json")))?;
+    }
+    let (r, report) = coupled.finish(ended);
+    write_timeseries(&out.join(format!("timeseries_{tag}.csv")), &r)?;
+    if s.output.png {
+        run_view::write_force_history(
+            &r.samples,
+            r.window_s,
+            r.ice_resistance_n.map(|m| m.mean),
+            &format!(
+                "{}: ice resistance at {:.3} m/s (coupled)",
+                s.name, r.speed_mps
+            ),
+            &out.join(format!("force_{tag}.svg")),
+        )?;
+    }
+    if r.finished {
+        let path = out.join("results").join(format!("{tag}.json"));
+        std::fs::write(&path, serde_json::to_string(&r)? + "\n")
+            .with_context(|| format!("writing `{}`", path.display()))?;
+    }
+    let cfd = report.open_water_cfd_n;
+    let summary = Summary {
+        packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+        scene: s.name.clone(),
+        seed: s.seed,
+        floes: shared.field.floes.len(),
+        threads: rayon::current_num_threads(),
+        speeds: vec![SpeedSummary::new(
+            &r,
+            open.holtrop_mennen_n,
+            shared.hull.lpp_m,
+            Some(report),
+        )],
+    };
+    summary.write(out)?;
+    print_table(&summary, shared.field.spec.thickness_m);
+    match cfd {
+        Some(m) => println!(
+            "open water from the CFD: {:.2} ± {:.2} N (Holtrop-Mennen {:.2} N)",
+            m.mean, m.ci95, open.holtrop_mennen_n
+        ),
+        None => println!(
+            "open water from the CFD: - (no step after flow.record_after_s; Holtrop-Mennen \
+             {:.2} N)",
+            open.holtrop_mennen_n
+        ),
+    }
+    Ok(())
+}
+
+fn write_cfd_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
+    let file =
+        std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(
+        w,
+        "t_s,dt_s,fx_pressure_n,fy_pressure_n,fz_pressure_n,fx_viscous_n,fy_viscous_n,fz_viscous_n,mx_g_nm,my_g_nm,mz_g_nm,surge_mps,wait_s,dem_s,dem_steps,answer_s"
+    )?;
+    for x in &c.cfd_log {
+        let [px, py, pz] = x.pressure_n;
+        let [vx, vy, vz] = x.viscous_n;
+        let [mx, my, mz] = x.moment_g_nm;
+        writeln!(
+            w,
+            "{},{},{px},{py},{pz},{vx},{vy},{vz},{mx},{my},{mz},{},{},{},{},{}",
+            x.t_s, x.dt_s, x.surge_mps, x.wait_s, x.dem_s, x.dem_steps, x.answer_s
+        )?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn write_probe_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
+    let file =
+        std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    let n = c.probe_log.first().map_or(0, |p| p.values.len());
+    write!(w, "t_s")?;
+    for k in 0..n {
+        write!(w, ",u{k}_mps,v{k}_mps,w{k}_mps,surface_z{k}_m")?;
+    }
+    writeln!(w)?;
+    for p in &c.probe_log {
+        write!(w, "{}", p.t_s)?;
+        for v in &p.values {
+            match v {
+                Some(([u, v, ww], z)) => write!(w, ",{u},{v},{ww},{z}")?,
+                None => write!(w, ",,,,")?,
+            }
+        }
+        writeln!(w)?;
+    }
+    w.flush()?;
+    Ok(())
+}

@@ -1,0 +1,339 @@
+//! Flow sampled by OpenFOAM on a grid in the ship's frame, as a [`FlowField`]: live (the
+//! latest CFD step's samples, carried along with the ship until the next step) or recorded
+//! (the samples of a coupled run averaged once the flow is steady, replayed by `packice run`
+//! with `flow.model = "recorded"`). The coupling is one-way (paper §1.3), so the flow around
+//! the ship at one speed is the same for every ice field: one recording serves them all.
+//!
+//! Nodes the CFD could not sample (inside the hull, outside the mesh) are missing: the
+//! interpolation uses the corners that are present, with their weights renormalised, and the
+//! water is still where none is. On a half-domain CFD mesh (symmetry plane y = 0) the grid
+//! covers y >= 0 and the port side is its mirror image (v_y changes sign).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::ship_grid::ShipGrid;
+use super::{FlowField, FluidSample};
+use crate::math::{Real, Vector2, Vector3};
+use crate::{Error, Result};
+
+/// Values on the nodes of a ship-frame grid, some possibly missing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampledField {
+    /// The grid (ship frame: x from the reference point, y from the centreline).
+    pub grid: ShipGrid,
+    /// Fluid velocity at each node (`None`: not sampled), m/s.
+    pub velocity: Vec<Option<Vector3>>,
+    /// Free-surface height at each node, m.
+    pub surface_z: Vec<Option<Real>>,
+    /// Whether the grid holds only y >= 0 and y < 0 is its mirror image.
+    pub mirrored: bool,
+}
+
+impl SampledField {
+    /// The water at (x, y) of the ship frame, if any node around it was sampled.
+    pub fn at(&self, x: Real, y: Real) -> Option<FluidSample> {
+        let (y, flip) = if self.mirrored && y < 0.0 {
+            (-y, true)
+        } else {
+            (y, false)
+        };
+        let corners = self.grid.corners(x, y)?;
+        let (mut v, mut z, mut w) = (Vector3::zeros(), 0.0, 0.0);
+        for (k, weight) in corners {
+            if let (Some(vk), Some(zk)) = (self.velocity[k], self.surface_z[k]) {
+                v += vk * weight;
+                z += zk * weight;
+                w += weight;
+            }
+        }
+        if w <= 0.0 {
+            return None;
+        }
+        if w < 1.0 - 1e-12 {
+            v /= w;
+            z /= w;
+        }
+        if flip {
+            v.y = -v.y;
+        }
+        Some(FluidSample {
+            velocity: v,
+            surface_z: z,
+        })
+    }
+}
+
+/// A [`SampledField`] that moves with the ship: its frame's origin is at tank (`x`, `y`) =
+/// `origin` at time `t0` and moves at `velocity`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShipFrameFlow {
+    /// The samples.
+    pub field: SampledField,
+    /// Tank position of the frame's origin at `t0`, m.
+    pub origin: Vector2,
+    /// Time of `origin`, s.
+    pub t0: Real,
+    /// Horizontal velocity of the frame, m/s.
+    pub velocity: Vector2,
+    /// Floes are woken where the fluid moves faster than this, m/s.
+    pub wake_speed_mps: Real,
+}
+
+impl ShipFrameFlow {
+    /// (x, y) in the ship frame of tank point `p` at time `t`.
+    pub fn local(&self, p: &Vector3, t: Real) -> (Real, Real) {
+        let o = self.origin + self.velocity * (t - self.t0);
+        (p.x - o.x, p.y - o.y)
+    }
+}
+
+impl FlowField for ShipFrameFlow {
+    fn sample(&self, p: &Vector3, t: Real) -> FluidSample {
+        let (x, y) = self.local(p, t);
+        self.field.at(x, y).unwrap_or(FluidSample {
+            velocity: Vector3::zeros(),
+            surface_z: 0.0,
+        })
+    }
+
+    fn moving_at(&self, p: &Vector3, t: Real) -> bool {
+        self.sample(p, t).velocity.norm() > self.wake_speed_mps
+    }
+}
+
+/// The format name written into every recording.
+pub const RECORDING_FORMAT: &str = "packice recorded flow";
+/// Its version.
+pub const RECORDING_VERSION: u32 = 1;
+
+/// A recorded flow as written to disk (JSON): the mean of the live samples over a window, on
+/// the ship-frame grid of the coupled run, for one speed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Recording {
+    /// [`RECORDING_FORMAT`].
+    pub format: String,
+    /// [`RECORDING_VERSION`].
+    pub version: u32,
+    /// The scene of the coupled run.
+    pub scene: String,
+    /// Ship speed, m/s.
+    pub speed_mps: Real,
+    /// The grid (ship frame: x from the AP at rest height, y from the centreline).
+    pub grid: ShipGrid,
+    /// z of the samples (the floes' centres), m.
+    pub depth_z_m: Real,
+    /// Whether only y >= 0 was sampled (half-domain CFD) and y < 0 is its mirror.
+    pub mirrored: bool,
+    /// Averaging window (first and last sample time), s.
+    pub window_s: (Real, Real),
+    /// CFD steps averaged.
+    pub steps: usize,
+    /// Mean velocity at each node (`null`: never sampled), m/s.
+    pub velocity: Vec<Option<[Real; 3]>>,
+    /// Mean free-surface height at each node, m.
+    pub surface_z: Vec<Option<Real>>,
+}
+
+impl Recording {
+    /// Reads a recording and checks that it is one.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading", path, e))?;
+        let r: Recording = serde_json::from_str(&text).map_err(|e| {
+            Error::Setup(format!(
+                "`{}` is not a packice flow recording: {e}",
+                path.display()
+            ))
+        })?;
+        if r.format != RECORDING_FORMAT || r.version != RECORDING_VERSION {
+            return Err(Error::Setup(format!(
+                "`{}` is a {} version {}, this packice reads {RECORDING_FORMAT} version \
+                 {RECORDING_VERSION}",
+                path.display(),
+                r.format,
+                r.version
+            )));
+        }
+        if r.velocity.len() != r.grid.len() || r.surface_z.len() != r.grid.len() {
+            return Err(Error::Setup(format!(
+                "`{}`: {} velocities and {} heights for a grid of {} nodes",
+                path.display(),
+                r.velocity.len(),
+                r.surface_z.len(),
+                r.grid.len()
+            )));
+        }
+        Ok(r)
+    }
+
+    /// Writes it (through a temporary file).
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let text = serde_json::to_string(self).expect("a recording serialises");
+        let tmp = path.with_extension("tmp");
+        std::fs::write(&tmp, text).map_err(|e| Error::io("writing", &tmp, e))?;
+        std::fs::rename(&tmp, path).map_err(|e| Error::io("writing", path, e))
+    }
+
+    /// The recording as a field on its grid.
+    pub fn field(&self) -> SampledField {
+        SampledField {
+            grid: self.grid,
+            velocity: self.velocity.iter().map(|v| v.map(Vector3::from)).collect(),
+            surface_z: self.surface_z.clone(),
+            mirrored: self.mirrored,
+        }
+    }
+
+    /// The recording replayed for a ship whose frame origin starts at tank `start` and sails
+    /// along +x at the recording's speed.
+    pub fn replay(&self, start: Vector2) -> ShipFrameFlow {
+        ShipFrameFlow {
+            field: self.field(),
+            origin: start,
+            t0: 0.0,
+            velocity: Vector2::new(self.speed_mps, 0.0),
+            wake_speed_mps: 0.01 * self.speed_mps,
+        }
+    }
+}
+
+/// Accumulates live samples onto a fixed ship-frame grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FlowRecorder {
+    /// The grid.
+    pub grid: ShipGrid,
+    /// Sums of the velocity and of the surface height, and the samples, per node.
+    sums: Vec<([Real; 3], Real, usize)>,
+    /// First and last time added, s.
+    window_s: Option<(Real, Real)>,
+    steps: usize,
+}
+
+impl FlowRecorder {
+    /// An empty recorder on `grid`.
+    pub fn new(grid: ShipGrid) -> Self {
+        FlowRecorder {
+            grid,
+            sums: vec![([0.0; 3], 0.0, 0); grid.len()],
+            window_s: None,
+            steps: 0,
+        }
+    }
+
+    /// Adds `field` (one CFD step's samples, at time `t`) at the recorder's nodes.
+    pub fn add(&mut self, field: &SampledField, t: Real) {
+        for (k, sum) in self.sums.iter_mut().enumerate() {
+            let (x, y) = self.grid.node(k);
+            if let Some(s) = field.at(x, y) {
+                for d in 0..3 {
+                    sum.0[d] += s.velocity[d];
+                }
+                sum.1 += s.surface_z;
+                sum.2 += 1;
+            }
+        }
+        self.window_s = Some(self.window_s.map_or((t, t), |(a, _)| (a, t)));
+        self.steps += 1;
+    }
+
+    /// CFD steps added.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The means as a recording.
+    pub fn recording(
+        &self,
+        scene: &str,
+        speed_mps: Real,
+        depth_z_m: Real,
+        mirrored: bool,
+    ) -> Recording {
+        let mean = |(v, z, n): &([Real; 3], Real, usize)| {
+            let k = *n as Real;
+            (*n > 0).then(|| ([v[0] / k, v[1] / k, v[2] / k], z / k))
+        };
+        let means: Vec<_> = self.sums.iter().map(mean).collect();
+        Recording {
+            format: RECORDING_FORMAT.into(),
+            version: RECORDING_VERSION,
+            scene: scene.into(),
+            speed_mps,
+            grid: self.grid,
+            depth_z_m,
+            mirrored,
+            window_s: self.window_s.unwrap_or((0.0, 0.0)),
+            steps: self.steps,
+            velocity: means.iter().map(|m| m.map(|(v, _)| v)).collect(),
+            surface_z: means.iter().map(|m| m.map(|(_, z)| z)).collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn field() -> SampledField {
+        let grid = ShipGrid::covering(0.0, 1.0, 0.0, 0.5, 0.5);
+        let n = grid.len();
+        SampledField {
+            grid,
+            velocity: (0..n)
+                .map(|k| (k != 1).then(|| Vector3::new(k as Real, 1.0, 0.0)))
+                .collect(),
+            surface_z: (0..n)
+                .map(|k| (k != 1).then_some(0.01 * k as Real))
+                .collect(),
+            mirrored: true,
+        }
+    }
+
+    #[test]
+    fn missing_nodes_are_left_out_and_the_port_side_is_the_mirror() {
+        let f = field();
+        // Node (0, 0) itself.
+        let s = f.at(0.0, 0.0).unwrap();
+        assert_eq!(s.velocity, Vector3::new(0.0, 1.0, 0.0));
+        // Halfway between node 0 and the missing node 1: node 0 alone (renormalised).
+        let s = f.at(0.25, 0.0).unwrap();
+        assert!((s.velocity - Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
+        // The mirror: the same values, v_y flipped.
+        let (a, b) = (f.at(0.7, 0.3).unwrap(), f.at(0.7, -0.3).unwrap());
+        assert_eq!(a.velocity.x, b.velocity.x);
+        assert_eq!(a.velocity.y, -b.velocity.y);
+        assert_eq!(a.surface_z, b.surface_z);
+        assert_eq!(f.at(1.2, 0.0), None);
+    }
+
+    #[test]
+    fn a_recording_replayed_on_its_own_nodes_returns_the_recorded_values() {
+        let f = field();
+        let mut rec = FlowRecorder::new(f.grid);
+        rec.add(&f, 1.0);
+        rec.add(&f, 1.5);
+        let r = rec.recording("test", 0.8, -0.01, true);
+        assert_eq!(r.window_s, (1.0, 1.5));
+        assert_eq!(r.steps, 2);
+        let flow = r.replay(Vector2::new(3.0, 0.0));
+        let t = 2.5;
+        for k in 0..r.grid.len() {
+            let (x, y) = r.grid.node(k);
+            if x >= 1.0 || y >= 0.5 {
+                continue; // the far edges are outside the interpolation's cells
+            }
+            let p = Vector3::new(3.0 + 0.8 * t + x, y, -0.01);
+            let s = flow.sample(&p, t);
+            match (r.velocity[k], f.velocity[k]) {
+                (Some(v), Some(orig)) => {
+                    assert!((Vector3::from(v) - orig).norm() < 1e-14, "{k}");
+                    assert!((s.velocity - orig).norm() < 1e-12, "node {k}: {s:?}");
+                    assert!((s.surface_z - f.surface_z[k].unwrap()).abs() < 1e-12);
+                }
+                (None, None) => {}
+                other => panic!("node {k}: {other:?}"),
+            }
+        }
+    }
+}

@@ -1,0 +1,303 @@
+//! The coupled mode's protocol (`coupling/PROTOCOL.md`) against a mock OpenFOAM: `packice
+//! serve` on the short ship, answered by a REQ socket that plays the function object.
+//!
+//! - A round trip of hello, steps of uneven length and goodbye: every reply's pose is the
+//!   previous reply's motion evaluated at the new step's time (the protocol's "advance
+//!   consistently"), the surge follows the ramp then the speed, the whole hull's open-water
+//!   resistance is twice the half mesh's, and the recorded flow is the sampled one.
+//! - A hello of another protocol version or other units is refused with the reason.
+//! - A solver that goes silent makes packice stop within its timeout, with the message, and
+//!   leave its outputs and a checkpoint.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+use packice::coupling::link::CfdRequester;
+use packice::coupling::protocol::{
+    Body, FRAME, Hello, HullMotion, Message, NamedArray, Step, Symmetry, UNITS,
+};
+use packice::fluid::sampled::Recording;
+
+const SPEED: f64 = 0.8;
+const RAMP_S: f64 = 0.05;
+const HALF_HULL_FX_N: f64 = -10.0;
+
+/// The short ship with heave and pitch held, coupled: ramp 0.05 s, recording from 0.1 s,
+/// one probe at tank (3.0, 0.1, -0.01).
+fn scene(dir: &Path) -> std::path::PathBuf {
+    let text = common::short_ship_scene("coupled", 7, 1.0, 1.0, 0.3, "rounded_plate", "still")
+        .replace(
+            "model = \"still\"",
+            "model = \"openfoam\"\nramp_s = 0.05\nrecord_after_s = 0.1\nsample_spacing_m = 0.05\n\
+             sample_margin_m = 0.3\nprobes = [[3.0, 0.1, -0.01]]",
+        )
+        .replace(
+            "[ship.hull]",
+            "[ship.dof]\nsurge = \"prescribed\"\nsway = \"fixed\"\nheave = \"fixed\"\n\
+             roll = \"fixed\"\npitch = \"fixed\"\nyaw = \"fixed\"\n\n[ship.hull]",
+        );
+    let path = dir.join("coupled.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn free_endpoint() -> String {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    format!("tcp://127.0.0.1:{port}")
+}
+
+fn serve(dir: &Path, endpoint: &str, timeout_s: f64) -> Child {
+    common::packice()
+        .arg("serve")
+        .arg(scene(dir))
+        .args(["--speed", &SPEED.to_string(), "--endpoint", endpoint])
+        .args(["--timeout", &timeout_s.to_string()])
+        .arg("--out")
+        .arg(dir.join("out"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn hello() -> Hello {
+    Hello {
+        units: UNITS.into(),
+        frame: FRAME.into(),
+        solver: "mock".into(),
+        openfoam: "1912".into(),
+        ranks: 1,
+        patches: vec!["hull".into()],
+        symmetry: Symmetry::Y0,
+        time: 0.0,
+        domain_min: Some([-10.0, 0.0, -2.0]),
+        domain_max: Some([50.0, 3.0, 1.0]),
+        zone_min: Some([-0.5, 0.0, -0.4]),
+        zone_max: Some([2.1, 0.5, 0.2]),
+    }
+}
+
+/// The mock's flow, steady in the ship's frame: u = 0.01 x, v = 0.02 y, surface 0.001 y,
+/// with x from the AP; NaN ahead of x = 1.0 to stand for the hull's inside.
+fn mock_flow(p: &[f64; 3], ap_x: f64) -> ([f64; 3], f64) {
+    let x = p[0] - ap_x;
+    if (0.2..0.4).contains(&x) && p[1] < 0.05 {
+        return ([f64::NAN; 3], f64::NAN);
+    }
+    ([0.01 * x, 0.02 * p[1], 0.0], 0.001 * p[1])
+}
+
+fn step_message(index: u64, time: f64, dt: f64, points: &[[f64; 3]], ap_x: f64) -> Message {
+    let (v, z): (Vec<[f64; 3]>, Vec<f64>) = points.iter().map(|p| mock_flow(p, ap_x)).unzip();
+    Message::new(Body::Step(Step {
+        index,
+        time,
+        dt,
+        force_pressure: [HALF_HULL_FX_N, 0.0, 0.0],
+        force_viscous: [0.0; 3],
+        moment_pressure: [0.0; 3],
+        moment_viscous: [0.0; 3],
+    }))
+    .with(NamedArray::vectors("velocity", &v))
+    .with(NamedArray::scalars("surface_z", z))
+}
+
+fn finish(child: Child, within: Duration) -> std::process::Output {
+    let started = Instant::now();
+    let mut child = child;
+    while child.try_wait().unwrap().is_none() {
+        assert!(
+            started.elapsed() < within,
+            "packice did not exit within {within:?}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    child.wait_with_output().unwrap()
+}
+
+fn motion_and_points(m: &Message) -> (HullMotion, Vec<[f64; 3]>) {
+    let motion = match &m.body {
+        Body::Welcome { motion, .. } | Body::Motion { motion, .. } => *motion,
+        other => panic!("expected a motion, got {other:?}"),
+    };
+    (motion, m.array("points").unwrap().as_vectors().unwrap())
+}
+
+#[test]
+fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let endpoint = free_endpoint();
+    let child = serve(dir.path(), &endpoint, 20.0);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let welcome = peer.ask(&Message::new(Body::Hello(hello()))).unwrap();
+    let (mut motion, mut points) = motion_and_points(&welcome);
+    // At rest: the centre at its rest position, not moving.
+    assert_eq!(motion.centre, motion.centre0);
+    assert_eq!(motion.velocity, [0.0; 3]);
+    // A half mesh is asked only for y >= 0; the probe comes last.
+    assert!(points.iter().all(|p| p[1] >= 0.0));
+    let probe = points.last().unwrap();
+    assert_eq!((probe[1], probe[2]), (0.1, -0.01));
+
+    let dts = [0.010, 0.013, 0.007];
+    let mut t = 0.0;
+    let steps = 45;
+    for k in 0..steps {
+        let dt = dts[k % 3];
+        t += dt;
+        let ap_x = motion.centre_at(t)[0] - motion.centre0[0];
+        let reply = peer
+            .ask(&step_message(k as u64 + 1, t, dt, &points, ap_x))
+            .unwrap();
+        let (next, next_points) = motion_and_points(&reply);
+        // Advance consistently: packice's pose at t is where the last motion put the mesh.
+        let expected = motion.centre_at(t);
+        for d in 0..3 {
+            assert!(
+                (next.centre[d] - expected[d]).abs() < 1e-12,
+                "step {k}: centre {:?}, the mesh was at {expected}",
+                next.centre
+            );
+        }
+        assert_eq!(next.time_ref, t);
+        // The surge ramp (half a cosine over 0.05 s, at the step's middle), then the speed.
+        let mid = t + 0.5 * dt;
+        let u = if mid >= RAMP_S {
+            SPEED
+        } else {
+            0.5 * SPEED * (1.0 - (std::f64::consts::PI * mid / RAMP_S).cos())
+        };
+        assert!((next.velocity[0] - u).abs() < 1e-12, "step {k}");
+        assert_eq!(&next.velocity[1..], &[0.0, 0.0]);
+        motion = next;
+        points = next_points;
+    }
+    let bye = peer
+        .ask(&Message::new(Body::Goodbye {
+            time: Some(t),
+            reason: Some("end time".into()),
+        }))
+        .unwrap();
+    assert!(matches!(bye.body, Body::Goodbye { .. }));
+    let out = finish(child, Duration::from_secs(60));
+    common::assert_succeeded(&out);
+
+    let folder = dir.path().join("out");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
+            .unwrap();
+    let coupled = &summary["speeds"][0]["coupled"];
+    // The whole hull: twice the half mesh's -10 N.
+    let cfd = coupled["open_water_cfd_n"]["mean"].as_f64().unwrap();
+    assert!((cfd - 20.0).abs() < 1e-9, "{cfd}");
+    assert_eq!(coupled["cfd_steps"], steps);
+    let cfd_rows = std::fs::read_to_string(folder.join("cfd_U0.800.csv")).unwrap();
+    assert_eq!(cfd_rows.lines().count(), steps + 1);
+    let series = std::fs::read_to_string(folder.join("timeseries_U0.800.csv")).unwrap();
+    assert_eq!(series.lines().count(), steps + 1);
+    // The probe's samples are what the mock sent for it.
+    let probes = std::fs::read_to_string(folder.join("probes_U0.800.csv")).unwrap();
+    let last: Vec<f64> = probes
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((last[0] - t).abs() < 1e-12);
+    assert!((last[2] - 0.002).abs() < 1e-15, "{last:?}");
+
+    // The recording: the mock's field in the ship's frame, mirrored to port, and missing
+    // where the mock sent NaN.
+    let rec = Recording::read(&folder.join("flow_U0.800.json")).unwrap();
+    assert!(rec.mirrored);
+    assert_eq!(rec.speed_mps, SPEED);
+    assert!(rec.steps > 0 && rec.window_s.0 >= 0.1);
+    let (mut checked, mut missing) = (0, 0);
+    for k in 0..rec.grid.len() {
+        let (x, y) = rec.grid.node(k);
+        let inner = x > rec.grid.x0 + 0.1
+            && x < rec.grid.x0 + (rec.grid.nx - 3) as f64 * rec.grid.step
+            && y.abs() < -rec.grid.y0 - 0.1;
+        let hole = (0.15..0.45).contains(&x) && y.abs() < 0.1;
+        if !inner || hole {
+            continue;
+        }
+        let v = rec.velocity[k].expect("an interior node is sampled");
+        let z = rec.surface_z[k].unwrap();
+        assert!((v[0] - 0.01 * x).abs() < 1e-9, "node ({x}, {y}): {v:?}");
+        assert!((v[1] - 0.02 * y).abs() < 1e-9, "node ({x}, {y}): {v:?}");
+        assert!((z - 0.001 * y.abs()).abs() < 1e-9, "node ({x}, {y}): {z}");
+        checked += 1;
+    }
+    for k in 0..rec.grid.len() {
+        let (x, y) = rec.grid.node(k);
+        if (0.26..0.34).contains(&x) && y.abs() < 0.001 {
+            assert!(rec.velocity[k].is_none(), "node ({x}, {y})");
+            missing += 1;
+        }
+    }
+    assert!(checked > 100 && missing > 0, "{checked} {missing}");
+}
+
+fn refused_hello(edit: impl FnOnce(&mut Hello), protocol: u32) -> (String, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let endpoint = free_endpoint();
+    let child = serve(dir.path(), &endpoint, 20.0);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let mut h = hello();
+    edit(&mut h);
+    let mut message = Message::new(Body::Hello(h));
+    message.protocol = protocol;
+    let reply = peer.ask(&message).unwrap();
+    let reason = match reply.body {
+        Body::Refuse { reason } => reason,
+        other => panic!("expected a refusal, got {other:?}"),
+    };
+    let out = finish(child, Duration::from_secs(60));
+    (reason, common::stderr_of_failure(&out))
+}
+
+#[test]
+fn a_hello_of_another_version_or_other_units_is_refused_with_the_reason() {
+    let (reason, stderr) = refused_hello(|_| {}, 2);
+    assert!(
+        reason.contains("protocol version 2") && reason.contains("speaks 1"),
+        "{reason}"
+    );
+    assert!(stderr.contains("protocol version 2"), "{stderr}");
+    let (reason, stderr) = refused_hello(|h| h.units = "mm".into(), 1);
+    assert!(reason.contains("units `mm`"), "{reason}");
+    assert!(stderr.contains("units `mm`"), "{stderr}");
+}
+
+#[test]
+fn a_solver_that_goes_silent_stops_packice_within_its_timeout_with_a_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let endpoint = free_endpoint();
+    let child = serve(dir.path(), &endpoint, 1.0);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let welcome = peer.ask(&Message::new(Body::Hello(hello()))).unwrap();
+    let (motion, points) = motion_and_points(&welcome);
+    let ap_x = motion.centre_at(0.01)[0] - motion.centre0[0];
+    peer.ask(&step_message(1, 0.01, 0.01, &points, ap_x))
+        .unwrap();
+    // The solver dies here: nothing more comes.
+    let out = finish(child, Duration::from_secs(30));
+    let stderr = common::stderr_of_failure(&out);
+    assert!(
+        stderr.contains("no message from OpenFOAM") && stderr.contains("within 1 s"),
+        "{stderr}"
+    );
+    let folder = dir.path().join("out");
+    assert!(folder.join("checkpoints/U0.800.ckpt").is_file());
+    assert!(folder.join("summary.json").is_file());
+    assert!(folder.join("timeseries_U0.800.csv").is_file());
+}
