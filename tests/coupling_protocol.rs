@@ -245,6 +245,46 @@ fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded
         }
     }
     assert!(checked > 100 && missing > 0, "{checked} {missing}");
+
+    // `packice run` replays the recording through the whole field (a folder of recordings
+    // picks the one of the run's speed).
+    let text = common::short_ship_scene("replayed", 7, 1.0, 1.0, 0.3, "rounded_plate", "still")
+        .replace(
+            "model = \"still\"",
+            &format!(
+                "model = \"recorded\"\npath = {:?}",
+                folder.display().to_string()
+            ),
+        );
+    let replayed = dir.path().join("replayed.toml");
+    std::fs::write(&replayed, text).unwrap();
+    let out = common::packice()
+        .arg("run")
+        .arg(&replayed)
+        .args(["--quiet", "--out"])
+        .arg(dir.path().join("replay"))
+        .output()
+        .unwrap();
+    common::assert_succeeded(&out);
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("replay/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(summary["speeds"][0]["finished"], true);
+    assert_eq!(summary["speeds"][0]["speed_mps"], SPEED);
+    // A speed that was not recorded is refused with the speeds that were.
+    let out = common::packice()
+        .arg("run")
+        .arg(&replayed)
+        .args(["--quiet", "--speeds", "0.5", "--out"])
+        .arg(dir.path().join("replay2"))
+        .output()
+        .unwrap();
+    let stderr = common::stderr_of_failure(&out);
+    assert!(
+        stderr.contains("no flow recorded at 0.5 m/s") && stderr.contains("0.8"),
+        "{stderr}"
+    );
 }
 
 fn refused_hello(edit: impl FnOnce(&mut Hello), protocol: u32) -> (String, String) {

@@ -1,6 +1,7 @@
 //! The peer DEM benchmark (`../shared/bench/` of the project): LAMMPS/LIGGGHTS granular data
 //! files, and the scene they describe run on packice's engine.
 
+pub mod exchange;
 pub mod lammps_data;
 
 use serde::Serialize;

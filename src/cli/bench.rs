@@ -19,8 +19,12 @@ pub enum FloeModelArg {
 #[derive(clap::Args)]
 pub struct Args {
     /// LAMMPS/LIGGGHTS granular data file (written by `scripts/bench/gen_scene.py`).
-    #[arg(long, conflicts_with = "floes", required_unless_present = "floes")]
+    #[arg(long, conflicts_with_all = ["floes", "exchange"], required_unless_present_any = ["floes", "exchange"])]
     data: Option<PathBuf>,
+    /// Instead: the coupling's exchange on loopback, with this many sample points a CFD
+    /// step (`coupling/PROTOCOL.md`): request and reply, encoding included.
+    #[arg(long, value_name = "POINTS", conflicts_with = "floes")]
+    exchange: Option<usize>,
     /// Instead: the ice field of this scene (built-in name or file) as composite floes on a
     /// dry floor, agitated.
     #[arg(long)]
@@ -49,6 +53,21 @@ pub fn run(args: Args) -> Result<()> {
         pool = pool.num_threads(t);
     }
     let pool = pool.build().context("setting up the thread pool")?;
+    if let Some(points) = args.exchange {
+        let endpoint = "tcp://127.0.0.1:5599";
+        let rounds = args.steps.min(1000);
+        let r = bench::exchange::run(endpoint, points, rounds)
+            .with_context(|| format!("the exchange benchmark on {endpoint}"))?;
+        if args.json {
+            println!("{}", serde_json::to_string(&r)?);
+        } else {
+            println!(
+                "exchange of {} points on loopback ({} + {} bytes): median {:.3} ms, max {:.3} ms over {} round trips",
+                r.points, r.bytes.0, r.bytes.1, r.median_ms, r.max_ms, r.rounds
+            );
+        }
+        return Ok(());
+    }
     if let Some(scene) = &args.floes {
         let mut loaded = packice::scene::load(scene)?;
         if let Some(m) = args.floe_model {

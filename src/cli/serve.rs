@@ -15,13 +15,14 @@ use packice::coupling::link::{CfdLink, LinkError};
 use packice::coupling::protocol::{self, Body, Message, PROTOCOL_VERSION};
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
-use packice::math::Real;
 use packice::open_water;
 use packice::output::run_view;
 use packice::output::vtk;
 use packice::run::coupled::{Answer, CoupledSpeed, refusal};
 use packice::run::speed::{FrameLog, Prepared};
-use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Flow, OpenfoamFlow, Positive};
+use packice::scene::{
+    self, DEFAULT_KG_FRACTION_OF_DEPTH, Flow, NonNegative, OpenfoamFlow, Positive,
+};
 
 use super::run::{Shared, print_table, write_frame, write_timeseries};
 use super::run_folder::{RunManifest, SpeedSummary, Summary};
@@ -53,6 +54,12 @@ pub struct Args {
     /// `flow.timeout_s`, 120].
     #[arg(long)]
     timeout: Option<f64>,
+    /// Seconds of the surge ramp [default: the scene's `flow.ramp_s`, 0.5].
+    #[arg(long)]
+    ramp: Option<f64>,
+    /// Record the flow from this time on, s [default: the scene's `flow.record_after_s`, 1].
+    #[arg(long)]
+    record_after: Option<f64>,
     /// Simulated seconds at most [default: until the bow has left the ice, or the solver
     /// ends].
     #[arg(long)]
@@ -90,6 +97,14 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(t) = args.timeout {
         cfg.timeout_s = Positive::new(t)
             .with_context(|| format!("--timeout: {t} is not a positive number of seconds"))?;
+    }
+    if let Some(r) = args.ramp {
+        cfg.ramp_s = NonNegative::new(r)
+            .with_context(|| format!("--ramp: {r} is not a number of seconds >= 0"))?;
+    }
+    if let Some(r) = args.record_after {
+        cfg.record_after_s = NonNegative::new(r)
+            .with_context(|| format!("--record-after: {r} is not a number of seconds >= 0"))?;
     }
     loaded.scene.flow = Flow::Openfoam(cfg.clone());
     let s = &loaded.scene;
@@ -157,11 +172,9 @@ pub fn run(args: Args) -> Result<()> {
         cfg.timeout_s,
         out.display()
     );
-    let (frames, result) = match serve(&link, &mut coupled, &shared, speed) {
-        Ok((frames, why)) => (frames, Ok(why)),
-        Err((frames, e)) => (frames, Err(e)),
-    };
     let tag = format!("U{speed:.3}");
+    let mut frames = FrameLog::default();
+    let result = serve(&link, &mut coupled, &shared, &tag, &mut frames);
     if result.is_err() {
         // A checkpoint of the state the failure found, beside the outputs.
         let mut checkpoint = coupled.runner.checkpoint();
@@ -185,52 +198,44 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-type Outcome = std::result::Result<(FrameLog, String), (FrameLog, anyhow::Error)>;
-
-/// Answers the solver until the run ends; returns the frames written and why it ended.
-fn serve(link: &CfdLink, coupled: &mut CoupledSpeed, shared: &Shared, speed: Real) -> Outcome {
-    let tag = format!("U{speed:.3}");
-    let dir = shared.out.join("frames").join(&tag);
-    let mut frames = FrameLog::default();
+/// Answers the solver until the run ends, writing frames and checkpoints into `frames` as it
+/// goes; returns why it ended.
+fn serve(
+    link: &CfdLink,
+    coupled: &mut CoupledSpeed,
+    shared: &Shared,
+    tag: &str,
+    frames: &mut FrameLog,
+) -> Result<String> {
+    let dir = shared.out.join("frames").join(tag);
     let s = shared.scene;
-    if s.output.vtk || s.output.png {
-        if let Err(e) = std::fs::create_dir_all(&dir) {
-            return Err((
-                frames,
-                anyhow::Error::from(e).context("creating the frames folder"),
-            ));
-        }
+    let pictures = s.output.vtk || s.output.png;
+    if pictures {
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
     }
     let frame_every = s.output.frame_interval_s.get();
     let checkpoint_path = shared.out.join("checkpoints").join(format!("{tag}.ckpt"));
     let mut next_checkpoint_s = shared.checkpoint_every_s;
     loop {
         let runner = &coupled.runner;
-        if (s.output.vtk || s.output.png) && runner.sim.time + 0.5 * runner.sim.dt >= frames.next_s
-        {
-            if let Err(e) = write_frame(shared, runner, &dir, &tag, &mut frames) {
-                return Err((frames, e));
-            }
+        if pictures && runner.sim.time + 0.5 * runner.sim.dt >= frames.next_s {
+            write_frame(shared, runner, &dir, tag, frames)?;
             frames.next_s += frame_every;
             if s.output.vtk {
-                let pvd = shared.out.join(format!("frames_{tag}.pvd"));
-                if let Err(e) = vtk::write_pvd(&frames.entries, &pvd) {
-                    return Err((frames, e.into()));
-                }
+                // Current after every frame, so that a long run can be watched.
+                vtk::write_pvd(
+                    &frames.entries,
+                    &shared.out.join(format!("frames_{tag}.pvd")),
+                )?;
             }
         }
         if runner.sim.time >= next_checkpoint_s {
             let mut checkpoint = runner.checkpoint();
             checkpoint.frames = frames.clone();
-            if let Err(e) = checkpoint.write(&checkpoint_path) {
-                return Err((frames, e.into()));
-            }
+            checkpoint.write(&checkpoint_path)?;
             next_checkpoint_s = runner.sim.time + shared.checkpoint_every_s;
         }
-        let request = match link.receive() {
-            Ok(r) => r,
-            Err(e) => return Err((frames, e.into())),
-        };
+        let request = link.receive()?;
         let message = match request.message {
             Ok(m) => m,
             Err(e) => {
@@ -246,49 +251,44 @@ fn serve(link: &CfdLink, coupled: &mut CoupledSpeed, shared: &Shared, speed: Rea
                     _ => e.to_string(),
                 };
                 let _ = link.reply(&refusal(&why));
-                return Err((frames, anyhow::anyhow!("refused the solver: {why}")));
+                bail!("refused the solver: {why}");
             }
         };
         if STOP.load(Ordering::Relaxed) {
-            let why = "packice was interrupted (Ctrl-C)".to_owned();
-            let _ = link.reply(&Message::new(Body::Stop {
-                ok: false,
-                reason: why.clone(),
-            }));
-            return Err((frames, anyhow::anyhow!(why)));
+            let why = "packice was interrupted (Ctrl-C)";
+            let _ = link.reply(&stop(false, why));
+            bail!("{why}");
         }
         let answer = match coupled.answer(&message) {
             Ok(a) => a,
             Err(e) => {
                 let why = format!("packice failed: {e}");
-                let _ = link.reply(&Message::new(Body::Stop {
-                    ok: false,
-                    reason: why.clone(),
-                }));
-                return Err((frames, anyhow::anyhow!(why)));
+                let _ = link.reply(&stop(false, &why));
+                bail!("{why}");
             }
         };
         match answer {
-            Answer::Continue(reply) => {
-                if let Err(e) = link.reply(&reply) {
-                    return Err((frames, e.into()));
-                }
-            }
+            Answer::Continue(reply) => link.reply(&reply)?,
             Answer::Last(reply, why) => {
-                if let Err(e) = link.reply(&reply) {
-                    return Err((frames, e.into()));
-                }
+                link.reply(&reply)?;
                 return match reply.body {
-                    Body::Refuse { .. } => Err((frames, anyhow::anyhow!("{why}"))),
+                    Body::Refuse { .. } => bail!("{why}"),
                     Body::Stop { .. } => {
                         await_goodbye(link);
-                        Ok((frames, why))
+                        Ok(why)
                     }
-                    _ => Ok((frames, why)),
+                    _ => Ok(why),
                 };
             }
         }
     }
+}
+
+fn stop(ok: bool, reason: &str) -> Message {
+    Message::new(Body::Stop {
+        ok,
+        reason: reason.into(),
+    })
 }
 
 /// After a stop the solver ends and may say goodbye: answer it, if it comes soon.
@@ -306,10 +306,7 @@ fn await_goodbye(link: &CfdLink) {
                         time: None,
                         reason: None,
                     }),
-                    _ => Message::new(Body::Stop {
-                        ok: true,
-                        reason: "the run has ended".into(),
-                    }),
+                    _ => stop(true, "the run has ended"),
                 };
                 let done = matches!(reply.body, Body::Goodbye { .. });
                 if link.reply(&reply).is_err() || done {

@@ -343,7 +343,7 @@ impl CoupledSpeed {
             return Ok(Answer::Last(refusal(&why), why));
         };
         let interval = step.time - self.t_ref_cfd;
-        if !(interval > 0.0) {
+        if interval.is_nan() || interval <= 0.0 {
             let why = format!(
                 "the solver's time went from {} to {} s",
                 self.t_ref_cfd, step.time
