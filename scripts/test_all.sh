@@ -1,6 +1,12 @@
 #!/usr/bin/env bash
-# The whole test suite, with its set-up: the Python packages of scripts/requirements.txt (used
-# by the tests that validate packice's meshes with meshio), then every Rust test.
+# The whole test suite, with its set-up:
+# - the Python packages of scripts/requirements.txt (meshio, for the tests that validate
+#   packice's meshes);
+# - for the coupled mode's end-to-end test (tests/coupled_openfoam.rs): Debian's OpenFOAM
+#   v1912, libzmq and a C++ compiler, installed with apt-get where that is possible (root on
+#   Debian); foam_case/Allrun then builds the coupling library itself (coupling/Allwmake).
+#   Under CI (PACKICE_CI=1, set by .ci/run) a missing install is a failure, not a skip;
+# - then every Rust test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if ! python3 -c "import meshio, numpy" 2>/dev/null; then
@@ -8,5 +14,26 @@ if ! python3 -c "import meshio, numpy" 2>/dev/null; then
   python3 -m pip install --quiet --disable-pip-version-check -r scripts/requirements.txt \
     || python3 -m pip install --quiet --disable-pip-version-check --user --break-system-packages \
          -r scripts/requirements.txt
+fi
+
+missing=()
+command -v overInterDyMFoam >/dev/null 2>&1 || missing+=(openfoam)
+dpkg -s libzmq3-dev >/dev/null 2>&1 || missing+=(libzmq3-dev)
+command -v g++ >/dev/null 2>&1 || missing+=(g++)
+if [ ${#missing[@]} -gt 0 ]; then
+  if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+    echo "installing ${missing[*]} (the coupled mode's system packages)"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  elif [ -n "${PACKICE_CI:-}" ]; then
+    echo "error: the coupled mode needs ${missing[*]}, and apt-get cannot install them here" >&2
+    exit 1
+  else
+    echo "note: ${missing[*]} missing: the coupled OpenFOAM test will be skipped"
+  fi
+fi
+if [ -n "${PACKICE_CI:-}" ]; then
+  export PACKICE_REQUIRE_OPENFOAM=1
 fi
 cargo test --release "$@"

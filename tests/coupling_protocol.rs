@@ -26,7 +26,7 @@ const RAMP_S: f64 = 0.05;
 const HALF_HULL_FX_N: f64 = -10.0;
 
 /// The short ship with heave and pitch held, coupled: ramp 0.05 s, recording from 0.1 s,
-/// one probe at tank (3.0, 0.1, -0.01).
+/// one probe at CFD (3.0, 0.1, -0.01).
 fn scene(dir: &Path) -> std::path::PathBuf {
     let text = common::short_ship_scene("coupled", 7, 1.0, 1.0, 0.3, "rounded_plate", "still")
         .replace(
@@ -104,6 +104,7 @@ fn step_message(index: u64, time: f64, dt: f64, points: &[[f64; 3]], ap_x: f64) 
         force_viscous: [0.0; 3],
         moment_pressure: [0.0; 3],
         moment_viscous: [0.0; 3],
+        hull_centroid: None,
     }))
     .with(NamedArray::vectors("velocity", &v))
     .with(NamedArray::scalars("surface_z", z))
@@ -143,8 +144,7 @@ fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded
     assert_eq!(motion.velocity, [0.0; 3]);
     // A half mesh is asked only for y >= 0; the probe comes last.
     assert!(points.iter().all(|p| p[1] >= 0.0));
-    let probe = points.last().unwrap();
-    assert_eq!((probe[1], probe[2]), (0.1, -0.01));
+    assert_eq!(points.last(), Some(&[3.0, 0.1, -0.01]));
 
     let dts = [0.010, 0.013, 0.007];
     let mut t = 0.0;

@@ -35,6 +35,7 @@ fn request(points: usize) -> Message {
         force_viscous: [-2.0, 0.0, 0.0],
         moment_pressure: [0.0, 10.0, 0.0],
         moment_viscous: [0.0; 3],
+        hull_centroid: None,
     }))
     .with(NamedArray::vectors(
         "velocity",

@@ -60,6 +60,10 @@ pub struct Args {
     /// Record the flow from this time on, s [default: the scene's `flow.record_after_s`, 1].
     #[arg(long)]
     record_after: Option<f64>,
+    /// A point (x,y,z in the CFD frame, m) whose samples go to `probes_U*.csv`, beside the
+    /// scene's `flow.probes` (foam_case/Allrun passes OpenFOAM's own probe point).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point)]
+    probe: Option<[f64; 3]>,
     /// Simulated seconds at most [default: until the bow has left the ice, or the solver
     /// ends].
     #[arg(long)]
@@ -70,6 +74,19 @@ pub struct Args {
     /// Generate the ice field from this seed instead of the scene's `seed`.
     #[arg(long)]
     seed: Option<u64>,
+}
+
+/// `x,y,z` as a point.
+fn parse_point(text: &str) -> std::result::Result<[f64; 3], String> {
+    let v: Vec<f64> = text
+        .split(',')
+        .map(|c| c.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .map_err(|e| format!("`{text}`: {e}"))?;
+    match v[..] {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([x, y, z]),
+        _ => Err(format!("`{text}` is not three finite numbers x,y,z")),
+    }
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -106,6 +123,9 @@ pub fn run(args: Args) -> Result<()> {
         cfg.record_after_s = NonNegative::new(r)
             .with_context(|| format!("--record-after: {r} is not a number of seconds >= 0"))?;
     }
+    if let Some(p) = args.probe {
+        cfg.probes.push(p);
+    }
     loaded.scene.flow = Flow::Openfoam(cfg.clone());
     let s = &loaded.scene;
     let Some(ship) = &s.ship else {
@@ -140,7 +160,7 @@ pub fn run(args: Args) -> Result<()> {
         if STOP.swap(true, Ordering::Relaxed) {
             std::process::exit(130);
         }
-        eprintln!("stopping at the next CFD step (Ctrl-C again to quit at once)");
+        eprintln!("stopping: writing the outputs and a checkpoint (Ctrl-C again to quit at once)");
     })
     .context("installing the Ctrl-C handler")?;
 
@@ -235,7 +255,7 @@ fn serve(
             checkpoint.write(&checkpoint_path)?;
             next_checkpoint_s = runner.sim.time + shared.checkpoint_every_s;
         }
-        let request = link.receive()?;
+        let request = link.receive_unless(&STOP)?;
         let message = match request.message {
             Ok(m) => m,
             Err(e) => {
@@ -396,15 +416,20 @@ fn write_cfd_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
     let mut w = std::io::BufWriter::new(file);
     writeln!(
         w,
-        "t_s,dt_s,fx_pressure_n,fy_pressure_n,fz_pressure_n,fx_viscous_n,fy_viscous_n,fz_viscous_n,mx_g_nm,my_g_nm,mz_g_nm,surge_mps,wait_s,dem_s,dem_steps,answer_s"
+        "t_s,dt_s,fx_pressure_n,fy_pressure_n,fz_pressure_n,fx_viscous_n,fy_viscous_n,fz_viscous_n,mx_g_nm,my_g_nm,mz_g_nm,surge_mps,hull_centroid_x_m,hull_centroid_y_m,hull_centroid_z_m,wait_s,dem_s,dem_steps,answer_s"
     )?;
     for x in &c.cfd_log {
         let [px, py, pz] = x.pressure_n;
         let [vx, vy, vz] = x.viscous_n;
         let [mx, my, mz] = x.moment_g_nm;
+        let [cx, cy, cz] = x
+            .hull_centroid_m
+            .map_or([String::new(), String::new(), String::new()], |c| {
+                c.map(|v| v.to_string())
+            });
         writeln!(
             w,
-            "{},{},{px},{py},{pz},{vx},{vy},{vz},{mx},{my},{mz},{},{},{},{},{}",
+            "{},{},{px},{py},{pz},{vx},{vy},{vz},{mx},{my},{mz},{},{cx},{cy},{cz},{},{},{},{}",
             x.t_s, x.dt_s, x.surge_mps, x.wait_s, x.dem_s, x.dem_steps, x.answer_s
         )?;
     }

@@ -2,9 +2,13 @@
 //! endpoint and waits at most its timeout for each request; and [`CfdRequester`], the REQ end
 //! that the OpenFOAM function object is, used here by tests and by the exchange benchmark.
 
-use std::time::Duration;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 use super::protocol::{DecodeError, Message};
+
+/// How often a wait looks at its stop flag.
+pub const STOP_POLL: Duration = Duration::from_millis(200);
 
 /// Why a message did not arrive or could not be sent.
 #[derive(Debug, thiserror::Error)]
@@ -26,6 +30,14 @@ pub enum LinkError {
         peer: &'static str,
         /// What is wrong with it.
         source: DecodeError,
+    },
+    /// The wait was given up on request (Ctrl-C).
+    #[error("interrupted while waiting for {peer} at {endpoint}")]
+    Interrupted {
+        /// Who was expected.
+        peer: &'static str,
+        /// The endpoint.
+        endpoint: String,
     },
     /// The socket itself failed.
     #[error("ZeroMQ at {endpoint}: {source}")]
@@ -135,9 +147,36 @@ impl CfdLink {
     /// The next request (a timeout or a socket failure is an error; an undecodable message
     /// comes back as such, so that it can still be answered).
     pub fn receive(&self) -> Result<Request, LinkError> {
-        let frames = self.0.receive_frames()?;
-        let message = self.0.decode(&frames);
-        Ok(Request { frames, message })
+        self.receive_unless(&AtomicBool::new(false))
+    }
+
+    /// [`Self::receive`], given up soon after `stop` is raised (looked at every
+    /// [`STOP_POLL`]).
+    pub fn receive_unless(&self, stop: &AtomicBool) -> Result<Request, LinkError> {
+        let started = Instant::now();
+        loop {
+            if stop.load(Ordering::Relaxed) {
+                return Err(LinkError::Interrupted {
+                    peer: self.0.peer,
+                    endpoint: self.0.endpoint.clone(),
+                });
+            }
+            let left = self.0.timeout.saturating_sub(started.elapsed());
+            if left.is_zero() {
+                return Err(self.0.socket_error(zmq::Error::EAGAIN));
+            }
+            let slice = i64::try_from(left.min(STOP_POLL).as_millis()).unwrap_or(i64::MAX);
+            let ready = self
+                .0
+                .socket
+                .poll(zmq::POLLIN, slice)
+                .map_err(|e| self.0.socket_error(e))?;
+            if ready > 0 {
+                let frames = self.0.receive_frames()?;
+                let message = self.0.decode(&frames);
+                return Ok(Request { frames, message });
+            }
+        }
     }
 
     /// Answers the last request.

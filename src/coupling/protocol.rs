@@ -116,6 +116,9 @@ pub struct Step {
     pub moment_pressure: [Real; 3],
     /// Moment of the viscous force about the CFD origin, N m.
     pub moment_viscous: [Real; 3],
+    /// Centroid of the hull patches' faces as the mesh has them, m (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hull_centroid: Option<[Real; 3]>,
 }
 
 /// A message's type and contents (the header less `protocol` and `arrays`).
@@ -383,6 +386,7 @@ mod tests {
             force_viscous: [-3.0, 0.0, 0.1],
             moment_pressure: [0.0, -7.25, 0.0],
             moment_viscous: [0.0, 1.0e-17, 0.0],
+            hull_centroid: Some([2.5, 0.1, -0.1]),
         }))
         .with(NamedArray::vectors(
             "velocity",

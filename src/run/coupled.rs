@@ -78,6 +78,8 @@ pub struct CfdSample {
     pub moment_g_nm: [Real; 3],
     /// Surge speed commanded for the next step, m/s.
     pub surge_mps: Real,
+    /// The hull patches' centroid as the CFD mesh had it (if the solver said), CFD frame, m.
+    pub hull_centroid_m: Option<[Real; 3]>,
     /// Wall time packice waited for this request since its last reply (the CFD step and the
     /// exchange), s.
     pub wait_s: Real,
@@ -135,6 +137,7 @@ pub struct CoupledSpeed {
     solver: (String, u32),
     grid: ShipGrid,
     sample_z: Real,
+    /// Probe points, CFD frame.
     probes: Vec<Vector3>,
     /// Ship-frame origin (CFD frame, x and y) the last points were placed at.
     sent_origin: Option<Vector2>,
@@ -262,7 +265,7 @@ impl CoupledSpeed {
         let at = Vector2::new(ahead.x - self.frame.ap_x0_m, ahead.y);
         self.sent_origin = Some(at);
         let mut points = self.grid_points(at);
-        points.extend(self.probes.iter().map(|p| self.frame.to_cfd(p)));
+        points.extend(self.probes.iter().map(|p| [p.x, p.y, p.z]));
         NamedArray::vectors("points", &points)
     }
 
@@ -446,6 +449,7 @@ impl CoupledSpeed {
             viscous_n: viscous.into(),
             moment_g_nm: m_fluid.into(),
             surge_mps: surge,
+            hull_centroid_m: step.hull_centroid,
             wait_s,
             dem_s,
             dem_steps,
@@ -632,6 +636,7 @@ mod tests {
             force_viscous: [-1.0, 2.0, 0.0],
             moment_pressure: [700.0, 40.0, -3.0],
             moment_viscous: [1.0, 2.0, 3.0],
+            hull_centroid: None,
         };
         let (p, v, m) = whole_hull(&step, true);
         assert_eq!(p, Vector3::new(-10.0, 0.0, 4000.0));

@@ -466,8 +466,9 @@ pub struct OpenfoamFlow {
     /// The flow is recorded (averaged) from this time on, s.
     #[serde(default = "default_record_after")]
     pub record_after_s: NonNegative,
-    /// Extra points, fixed in the tank frame, whose samples are written to `probes_U*.csv`
-    /// (to compare with OpenFOAM's own `probes`), m.
+    /// Extra points whose samples are written to `probes_U*.csv`, fixed in the CFD frame
+    /// (origin at the AP of the ship at rest, on the calm waterline: `coupling/PROTOCOL.md`),
+    /// so that they are the coordinates of OpenFOAM's own `probes` to compare with, m.
     #[serde(default)]
     pub probes: Vec<[Real; 3]>,
 }
