@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 
-use packice::coupling::link::{CfdLink, LinkError};
+use packice::coupling::link::CfdLink;
 use packice::coupling::protocol::{self, Body, Message, PROTOCOL_VERSION};
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
@@ -29,9 +29,6 @@ use super::run_folder::{RunManifest, SpeedSummary, Summary};
 
 /// Raised by Ctrl-C: the next request is answered with a stop and the outputs are written.
 static STOP: AtomicBool = AtomicBool::new(false);
-
-/// How long packice waits for the solver's goodbye after it has told the solver to stop.
-const GOODBYE_WAIT_S: f64 = 10.0;
 
 /// Arguments of `packice serve`.
 #[derive(clap::Args)]
@@ -57,7 +54,7 @@ pub struct Args {
     /// Seconds of the surge ramp [default: the scene's `flow.ramp_s`, 0.5].
     #[arg(long)]
     ramp: Option<f64>,
-    /// Record the flow from this time on, s [default: the scene's `flow.record_after_s`, 1].
+    /// Record the flow from this time on, s [default: the scene's `flow.record_after_s`, 2].
     #[arg(long)]
     record_after: Option<f64>,
     /// A point (x,y,z in the CFD frame, m) whose samples go to `probes_U*.csv`, beside the
@@ -291,12 +288,9 @@ fn serve(
             Answer::Continue(reply) => link.reply(&reply)?,
             Answer::Last(reply, why) => {
                 link.reply(&reply)?;
+                // After a stop the solver sends nothing more (coupling/PROTOCOL.md).
                 return match reply.body {
                     Body::Refuse { .. } => bail!("{why}"),
-                    Body::Stop { .. } => {
-                        await_goodbye(link);
-                        Ok(why)
-                    }
                     _ => Ok(why),
                 };
             }
@@ -309,33 +303,6 @@ fn stop(ok: bool, reason: &str) -> Message {
         ok,
         reason: reason.into(),
     })
-}
-
-/// After a stop the solver ends and may say goodbye: answer it, if it comes soon.
-fn await_goodbye(link: &CfdLink) {
-    let wait = Duration::from_secs_f64(GOODBYE_WAIT_S);
-    let started = std::time::Instant::now();
-    while started.elapsed() < wait {
-        match link.receive() {
-            Ok(request) => {
-                let reply = match &request.message {
-                    Ok(Message {
-                        body: Body::Goodbye { .. },
-                        ..
-                    }) => Message::new(Body::Goodbye {
-                        time: None,
-                        reason: None,
-                    }),
-                    _ => stop(true, "the run has ended"),
-                };
-                let done = matches!(reply.body, Body::Goodbye { .. });
-                if link.reply(&reply).is_err() || done {
-                    return;
-                }
-            }
-            Err(LinkError::Timeout { .. }) | Err(_) => return,
-        }
-    }
 }
 
 /// Writes what `packice run` writes for a speed, and the coupled mode's own files.

@@ -463,7 +463,8 @@ pub struct OpenfoamFlow {
     /// Probes of the surface on each vertical line.
     #[serde(default = "default_surface_probes")]
     pub surface_probes: u32,
-    /// The flow is recorded (averaged) from this time on, s.
+    /// The flow is recorded (averaged), and the CFD's open-water resistance averaged, from
+    /// this time on, s: once the start's transient has gone.
     #[serde(default = "default_record_after")]
     pub record_after_s: NonNegative,
     /// Extra points whose samples are written to `probes_U*.csv`, fixed in the CFD frame
@@ -523,7 +524,9 @@ fn default_surface_probes() -> u32 {
 }
 
 fn default_record_after() -> NonNegative {
-    NonNegative::new(1.0).expect("constant")
+    // NOTE: on the coarse case at 1.304 m/s the impulsive start's transient (-80 N on the
+    // half hull at 0.4 s) has decayed by 2 s (docs/coupled.md).
+    NonNegative::new(2.0).expect("constant")
 }
 
 /// What is written besides the summary.
