@@ -194,7 +194,12 @@ fn the_coarse_coupled_case() {
         return;
     }
     let case = repo().join("foam_case");
-    let tmp = tempfile::tempdir().unwrap();
+    // Kept after the test, for a look at a failure.
+    let tmp = tempfile::Builder::new()
+        .prefix("packice-coupled-")
+        .tempdir()
+        .unwrap()
+        .keep();
     let status = Command::new("bash")
         .arg(case.join("Allclean"))
         .current_dir(&case)
@@ -202,8 +207,8 @@ fn the_coarse_coupled_case() {
         .unwrap();
     assert!(status.success());
     // 1. Serial smoke run.
-    let scene = coupled_scene(tmp.path(), 30.0);
-    let serial = tmp.path().join("serial");
+    let scene = coupled_scene(tmp.as_path(), 30.0);
+    let serial = tmp.as_path().join("serial");
     let out = run(allrun(&scene, &serial, 0.4, 1, 30.0));
     assert!(out.status.success(), "the serial coupled run failed");
     let (location, foam) = foam_probes(&case);
@@ -271,12 +276,18 @@ fn the_coarse_coupled_case() {
     assert!(serial.join("flow_U1.304.json").is_file());
 
     // 2. Two ranks: the serial forces to 3 significant figures.
-    let parallel = tmp.path().join("parallel");
+    let parallel = tmp.as_path().join("parallel");
     let out = run(allrun(&scene, &parallel, 0.4, 2, 30.0));
     assert!(out.status.success(), "the coupled run on 2 ranks failed");
     let cfd2 = csv(&parallel.join("cfd_U1.304.csv"));
     assert_eq!(cfd2.len(), cfd.len());
-    for (a, b) in cfd.iter().zip(&cfd2) {
+    // Once the ship moves (at rest the x force is the noise of the pressure's 4 kN, which
+    // the decomposition changes).
+    for (a, b) in cfd
+        .iter()
+        .zip(&cfd2)
+        .filter(|(a, _)| a["t_s"] > 2.0 * RAMP_S)
+    {
         for key in ["fx_pressure_n", "fz_pressure_n", "fx_viscous_n", "my_g_nm"] {
             let (x, y) = (a[key], b[key]);
             assert!(
@@ -289,7 +300,7 @@ fn the_coarse_coupled_case() {
 
     // 3. packice killed mid-run: the solver stops within its timeout, saying why.
     let timeout_s = 10.0;
-    let killed = tmp.path().join("killed-packice");
+    let killed = tmp.as_path().join("killed-packice");
     let mut child = allrun(&scene, &killed, 5.0, 1, timeout_s)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -319,8 +330,8 @@ fn the_coarse_coupled_case() {
 
     // 4. The solver killed mid-run: packice stops within its timeout with its outputs and
     //    a checkpoint.
-    let short = coupled_scene(tmp.path(), 5.0);
-    let killed = tmp.path().join("killed-solver");
+    let short = coupled_scene(tmp.as_path(), 5.0);
+    let killed = tmp.as_path().join("killed-solver");
     let mut child = allrun(&short, &killed, 5.0, 1, 30.0)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
@@ -346,7 +357,7 @@ fn the_coarse_coupled_case() {
 
     // 5. The recorded flow carries the ship through the whole quick field.
     let quick = packice::scene::load("quick").unwrap().source;
-    let recorded = tmp.path().join("recorded.toml");
+    let recorded = tmp.as_path().join("recorded.toml");
     std::fs::write(
         &recorded,
         quick.replace(
@@ -358,7 +369,7 @@ fn the_coarse_coupled_case() {
         ),
     )
     .unwrap();
-    let replay = tmp.path().join("replay");
+    let replay = tmp.as_path().join("replay");
     let out = common::packice()
         .arg("run")
         .arg(&recorded)

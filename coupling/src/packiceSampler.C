@@ -192,7 +192,7 @@ packiceSampler::packiceSampler
             mesh.faces()[mesh.cells()[zoneCells_[zoneCells_.size() - 1]][0]];
         checkPoints_ = labelList({f0[0], f0[f0.size()/2], f1[0], f1[f1.size()/2]});
         checkRest_ = pointField(points0, checkPoints_);
-        boundBox bb(checkRest_);
+        boundBox bb(checkRest_, false);  // local: not every rank holds zone cells
         checkTol_ = 1e-9*max(1.0, mag(bb.span()));
     }
 }
