@@ -146,7 +146,7 @@ pub fn run(args: Args) -> Result<()> {
         loaded.scene.seed = seed;
     }
     let s = &loaded.scene;
-    let Some(ship) = &s.ship else {
+    let Some(_) = &s.ship else {
         bail!("{} has no [ship]: nothing to run", loaded.origin);
     };
     if matches!(s.flow, scene::Flow::Openfoam(_)) {
@@ -167,22 +167,9 @@ pub fn run(args: Args) -> Result<()> {
         std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
     }
     // The first Ctrl-C stops the speeds at their next coupling step, where they write their
-    // checkpoints and partial outputs; a second one ends the process at once.
-    ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::Relaxed) {
-            std::process::exit(130);
-        }
-        eprintln!("stopping: writing checkpoints (Ctrl-C again to quit at once)");
-    })
-    .context("installing the Ctrl-C handler")?;
-
-    let hull = hull::from_scene(&loaded)?.expect("a ship has a hull");
-    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
-    let kg = ship
-        .kg_m
-        .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
-    let h = open_water::design_hydrostatics(&hull, &s.water, kg);
-    let open = open_water::resistance_curve(&hull, &h, &s.water, &speeds);
+    // checkpoints and partial outputs.
+    on_ctrl_c(&STOP, "writing checkpoints")?;
+    let (hull, field, open) = scene_parts(&loaded, &speeds)?;
     println!(
         "{}: {} floes, {} speed(s) on {} thread(s); {} {}",
         s.name,
@@ -277,6 +264,36 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The first Ctrl-C raises `stop` and says `what` happens now; a second one ends the process
+/// at once.
+pub(super) fn on_ctrl_c(stop: &'static AtomicBool, what: &'static str) -> Result<()> {
+    ctrlc::set_handler(move || {
+        if stop.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("stopping: {what} (Ctrl-C again to quit at once)");
+    })
+    .context("installing the Ctrl-C handler")
+}
+
+/// What a run builds from its scene (which has a ship): the hull, the ice field and the
+/// open-water resistance at `speeds`.
+pub(super) fn scene_parts(
+    loaded: &scene::LoadedScene,
+    speeds: &[Real],
+) -> Result<(ShipHull, IceField, Vec<open_water::OpenWaterPoint>)> {
+    let s = &loaded.scene;
+    let ship = s.ship.as_ref().context("the scene has no [ship]")?;
+    let hull = hull::from_scene(loaded)?.context("a ship has a hull")?;
+    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
+    let kg = ship
+        .kg_m
+        .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
+    let h = open_water::design_hydrostatics(&hull, &s.water, kg);
+    let open = open_water::resistance_curve(&hull, &h, &s.water, speeds);
+    Ok((hull, field, open))
 }
 
 /// Runs one speed with its outputs: from its saved result if it is done, from its checkpoint

@@ -13,18 +13,14 @@ use anyhow::{Context, Result, bail};
 
 use packice::coupling::link::CfdLink;
 use packice::coupling::protocol::{self, Body, Message, PROTOCOL_VERSION};
-use packice::hull;
-use packice::ice_field::{self, FieldSpec};
 use packice::open_water;
 use packice::output::run_view;
 use packice::output::vtk;
 use packice::run::coupled::{Answer, CoupledSpeed, refusal};
 use packice::run::speed::{FrameLog, Prepared};
-use packice::scene::{
-    self, DEFAULT_KG_FRACTION_OF_DEPTH, Flow, NonNegative, OpenfoamFlow, Positive,
-};
+use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
 
-use super::run::{Shared, print_table, write_frame, write_timeseries};
+use super::run::{Shared, on_ctrl_c, print_table, scene_parts, write_frame, write_timeseries};
 use super::run_folder::{RunManifest, SpeedSummary, Summary};
 
 /// Raised by Ctrl-C: the next request is answered with a stop and the outputs are written.
@@ -125,7 +121,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     loaded.scene.flow = Flow::Openfoam(cfg.clone());
     let s = &loaded.scene;
-    let Some(ship) = &s.ship else {
+    let Some(_) = &s.ship else {
         bail!("{} has no [ship]: nothing to run", loaded.origin);
     };
     let out = args
@@ -153,21 +149,8 @@ pub fn run(args: Args) -> Result<()> {
         seed: args.seed,
     }
     .write(&out)?;
-    ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::Relaxed) {
-            std::process::exit(130);
-        }
-        eprintln!("stopping: writing the outputs and a checkpoint (Ctrl-C again to quit at once)");
-    })
-    .context("installing the Ctrl-C handler")?;
-
-    let hull = hull::from_scene(&loaded)?.expect("a ship has a hull");
-    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
-    let kg = ship
-        .kg_m
-        .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
-    let h = open_water::design_hydrostatics(&hull, &s.water, kg);
-    let open = open_water::resistance_curve(&hull, &h, &s.water, &[speed]);
+    on_ctrl_c(&STOP, "writing the outputs and a checkpoint")?;
+    let (hull, field, open) = scene_parts(&loaded, &[speed])?;
     let prepared = Prepared::new(s, &hull, &field)?;
     let shared = Shared {
         scene: s,
