@@ -200,6 +200,26 @@ fn kill(pattern: &str) {
         .status();
 }
 
+/// Kills the solver running in `case` (and no other case's).
+fn kill_solver_of(case: &Path) {
+    let case = case.canonicalize().unwrap();
+    let mut killed = 0;
+    for entry in std::fs::read_dir("/proc").unwrap().filter_map(|e| e.ok()) {
+        let proc = entry.path();
+        // The command's first word (`comm` would be cut to 15 characters).
+        let cmdline = std::fs::read(proc.join("cmdline")).unwrap_or_default();
+        let program = cmdline.split(|b| *b == 0).next().unwrap_or_default();
+        let is_solver = program.ends_with(b"overInterDyMFoam");
+        let cwd = std::fs::read_link(proc.join("cwd")).ok();
+        if is_solver && cwd.as_deref() == Some(case.as_path()) {
+            let pid = entry.file_name().to_string_lossy().into_owned();
+            let _ = Command::new("kill").args(["-KILL", &pid]).status();
+            killed += 1;
+        }
+    }
+    assert!(killed > 0, "no solver runs in `{}`", case.display());
+}
+
 /// Steps the solver has logged.
 fn solver_steps(case: &Path) -> usize {
     log(case, "log.overInterDyMFoam")
@@ -390,7 +410,7 @@ fn the_coarse_coupled_case() {
     wait_for("five coupled steps", Duration::from_secs(300), || {
         solver_steps(&case) >= 5
     });
-    kill("overInterDyMFoam");
+    kill_solver_of(&case);
     let status = exit_within(&mut child, Duration::from_secs(120));
     assert!(
         !status.success(),

@@ -166,11 +166,12 @@ impl CfdLink {
                 return Err(self.0.socket_error(zmq::Error::EAGAIN));
             }
             let slice = i64::try_from(left.min(STOP_POLL).as_millis()).unwrap_or(i64::MAX);
-            let ready = self
-                .0
-                .socket
-                .poll(zmq::POLLIN, slice)
-                .map_err(|e| self.0.socket_error(e))?;
+            let ready = match self.0.socket.poll(zmq::POLLIN, slice) {
+                Ok(n) => n,
+                // A signal (Ctrl-C) woke the poll: the stop flag decides.
+                Err(zmq::Error::EINTR) => 0,
+                Err(e) => return Err(self.0.socket_error(e)),
+            };
             if ready > 0 {
                 let frames = self.0.receive_frames()?;
                 let message = self.0.decode(&frames);
