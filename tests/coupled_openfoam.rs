@@ -38,15 +38,6 @@ fn openfoam_installed() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-fn free_endpoint() -> String {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    format!("tcp://127.0.0.1:{port}")
-}
-
 /// `quick` with the coupled settings of these runs (Allrun adds OpenFOAM's probe point).
 fn coupled_scene(dir: &Path, timeout_s: f64) -> PathBuf {
     scene_file(dir, timeout_s, false)
@@ -88,7 +79,7 @@ fn allrun(scene: &Path, out: &Path, end_time: f64, np: usize, timeout_s: f64) ->
         .args(["--end-time", &end_time.to_string()])
         .args(["--np", &np.to_string()])
         .args(["--timeout", &timeout_s.to_string()])
-        .args(["--endpoint", &free_endpoint()])
+        .args(["--endpoint", &common::free_endpoint()])
         .arg("--out")
         .arg(out)
         .env("PACKICE", env!("CARGO_BIN_EXE_packice"))
@@ -187,11 +178,21 @@ fn log(case: &Path, name: &str) -> String {
     std::fs::read_to_string(case.join(name)).unwrap_or_default()
 }
 
-/// Removes the logs of the last run, so that [`solver_steps`] counts the next one's.
-fn clear_logs(case: &Path) {
+/// Starts `allrun` in `case` in the background, once the last run's logs are gone, and
+/// returns when its solver has logged five coupled steps.
+fn started_and_stepping(case: &Path, mut allrun: Command) -> Child {
     for name in ["log.overInterDyMFoam", "log.packice"] {
         let _ = std::fs::remove_file(case.join(name));
     }
+    let child = allrun
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for("five coupled steps", Duration::from_secs(300), || {
+        solver_steps(case) >= 5
+    });
+    child
 }
 
 fn kill(pattern: &str) {
@@ -369,15 +370,7 @@ fn the_coarse_coupled_case() {
     // 3. packice killed mid-run: the solver stops within its timeout, saying why.
     let timeout_s = 10.0;
     let killed = tmp.as_path().join("killed-packice");
-    clear_logs(&case);
-    let mut child = allrun(&scene, &killed, 5.0, 1, timeout_s)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    wait_for("five coupled steps", Duration::from_secs(300), || {
-        solver_steps(&case) >= 5
-    });
+    let mut child = started_and_stepping(&case, allrun(&scene, &killed, 5.0, 1, timeout_s));
     kill(&format!("serve.*{}", killed.display()));
     let killed_at = Instant::now();
     let status = exit_within(&mut child, Duration::from_secs(120));
@@ -401,15 +394,7 @@ fn the_coarse_coupled_case() {
     //    a checkpoint.
     let short = coupled_scene(tmp.as_path(), 5.0);
     let killed = tmp.as_path().join("killed-solver");
-    clear_logs(&case);
-    let mut child = allrun(&short, &killed, 5.0, 1, 30.0)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    wait_for("five coupled steps", Duration::from_secs(300), || {
-        solver_steps(&case) >= 5
-    });
+    let mut child = started_and_stepping(&case, allrun(&short, &killed, 5.0, 1, 30.0));
     kill_solver_of(&case);
     let status = exit_within(&mut child, Duration::from_secs(120));
     assert!(

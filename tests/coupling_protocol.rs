@@ -44,15 +44,6 @@ fn scene(dir: &Path) -> std::path::PathBuf {
     path
 }
 
-fn free_endpoint() -> String {
-    let port = std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port();
-    format!("tcp://127.0.0.1:{port}")
-}
-
 fn serve(dir: &Path, endpoint: &str, timeout_s: f64) -> Child {
     common::packice()
         .arg("serve")
@@ -134,7 +125,7 @@ fn motion_and_points(m: &Message) -> (HullMotion, Vec<[f64; 3]>) {
 #[test]
 fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded() {
     let dir = tempfile::tempdir().unwrap();
-    let endpoint = free_endpoint();
+    let endpoint = common::free_endpoint();
     let child = serve(dir.path(), &endpoint, 20.0);
     let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
     let welcome = peer.ask(&Message::new(Body::Hello(hello()))).unwrap();
@@ -289,7 +280,7 @@ fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded
 
 fn refused_hello(edit: impl FnOnce(&mut Hello), protocol: u32) -> (String, String) {
     let dir = tempfile::tempdir().unwrap();
-    let endpoint = free_endpoint();
+    let endpoint = common::free_endpoint();
     let child = serve(dir.path(), &endpoint, 20.0);
     let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
     let mut h = hello();
@@ -321,7 +312,7 @@ fn a_hello_of_another_version_or_other_units_is_refused_with_the_reason() {
 #[test]
 fn a_solver_that_goes_silent_stops_packice_within_its_timeout_with_a_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
-    let endpoint = free_endpoint();
+    let endpoint = common::free_endpoint();
     let child = serve(dir.path(), &endpoint, 1.0);
     let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
     let welcome = peer.ask(&Message::new(Body::Hello(hello()))).unwrap();

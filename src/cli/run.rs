@@ -520,10 +520,15 @@ pub(super) fn print_table(summary: &Summary, thickness_m: Real) {
     }
 }
 
-pub(super) fn write_timeseries(path: &Path, r: &SpeedRun) -> Result<()> {
+/// A buffered writer of a new file at `path`.
+pub(super) fn create_buffered(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
     let file =
         std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
+    Ok(std::io::BufWriter::new(file))
+}
+
+pub(super) fn write_timeseries(path: &Path, r: &SpeedRun) -> Result<()> {
+    let mut w = create_buffered(path)?;
     writeln!(
         w,
         "t_s,bow_x_m,heave_m,pitch_rad,ice_fx_n,ice_fy_n,ice_fz_n,ice_mx_nm,ice_my_nm,ice_mz_nm,hull_contacts,floes_awake,wall_s"

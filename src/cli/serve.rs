@@ -12,15 +12,17 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 
 use packice::coupling::link::CfdLink;
-use packice::coupling::protocol::{self, Body, Message, PROTOCOL_VERSION};
+use packice::coupling::protocol::{self, Body, PROTOCOL_VERSION};
 use packice::open_water;
 use packice::output::run_view;
 use packice::output::vtk;
-use packice::run::coupled::{Answer, CoupledSpeed, refusal};
+use packice::run::coupled::{Answer, CoupledSpeed, refusal, stop};
 use packice::run::speed::{FrameLog, Prepared};
 use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
 
-use super::run::{Shared, on_ctrl_c, print_table, scene_parts, write_frame, write_timeseries};
+use super::run::{
+    Shared, create_buffered, on_ctrl_c, print_table, scene_parts, write_frame, write_timeseries,
+};
 use super::run_folder::{RunManifest, SpeedSummary, Summary};
 
 /// Raised by Ctrl-C: the next request is answered with a stop and the outputs are written.
@@ -281,13 +283,6 @@ fn serve(
     }
 }
 
-fn stop(ok: bool, reason: &str) -> Message {
-    Message::new(Body::Stop {
-        ok,
-        reason: reason.into(),
-    })
-}
-
 /// Writes what `packice run` writes for a speed, and the coupled mode's own files.
 fn write_outputs(
     shared: &Shared,
@@ -361,9 +356,7 @@ fn write_outputs(
 }
 
 fn write_cfd_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut w = create_buffered(path)?;
     writeln!(
         w,
         "t_s,dt_s,fx_pressure_n,fy_pressure_n,fz_pressure_n,fx_viscous_n,fy_viscous_n,fz_viscous_n,mx_g_nm,my_g_nm,mz_g_nm,surge_mps,hull_centroid_x_m,hull_centroid_y_m,hull_centroid_z_m,wait_s,dem_s,dem_steps,answer_s"
@@ -388,9 +381,7 @@ fn write_cfd_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
 }
 
 fn write_probe_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
+    let mut w = create_buffered(path)?;
     let n = c.probe_log.first().map_or(0, |p| p.values.len());
     write!(w, "t_s")?;
     for k in 0..n {

@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 use super::speed::{Prepared, SpeedRun, SpeedRunner};
 use crate::coupling::motion::CfdFrame;
 use crate::coupling::protocol::{
-    self, Body, Hello, Message, NamedArray, PROTOCOL_VERSION, Step, SurfaceProbe, Symmetry,
+    self, Body, Hello, Message, NamedArray, Step, SurfaceProbe, Symmetry,
 };
 use crate::fluid::sampled::{FlowRecorder, Recording, SampledField, ShipFrameFlow};
 use crate::fluid::ship_grid::ShipGrid;
@@ -247,12 +247,24 @@ impl CoupledSpeed {
         Vector2::new(s.g.x - self.runner.body().cog_body.x, s.g.y)
     }
 
-    /// The grid shifted to the ship-frame origin `at` (CFD x, y), for the mirrored half only
-    /// on a half mesh.
+    /// Whether the CFD is asked for the grid's node at lateral position `y` (on a half mesh
+    /// only y >= 0: the other side is its mirror).
+    fn asked(&self, y: Real) -> bool {
+        self.symmetry == Symmetry::None || y >= 0.0
+    }
+
+    /// Grid nodes the CFD is asked for.
+    fn sampled_nodes(&self) -> usize {
+        (0..self.grid.len())
+            .filter(|&k| self.asked(self.grid.node(k).1))
+            .count()
+    }
+
+    /// The nodes asked for, shifted to the ship-frame origin `at` (CFD x, y).
     fn grid_points(&self, at: Vector2) -> Vec<[Real; 3]> {
         (0..self.grid.len())
             .map(|k| self.grid.node(k))
-            .filter(|&(_, y)| self.symmetry == Symmetry::None || y >= 0.0)
+            .filter(|&(_, y)| self.asked(y))
             .map(|(x, y)| [x + at.x, y + at.y, self.sample_z])
             .collect()
     }
@@ -353,7 +365,7 @@ impl CoupledSpeed {
             );
             return Ok(Answer::Last(refusal(&why), why));
         }
-        let n_grid = self.grid_points(Vector2::zeros()).len();
+        let n_grid = self.sampled_nodes();
         let n_points = n_grid + self.probes.len();
         let (velocity, surface) = match (request.array("velocity"), request.array("surface_z")) {
             (Some(v), Some(z)) if v.shape == [n_points, 3] && z.shape == [n_points] => (v, z),
@@ -472,13 +484,7 @@ impl CoupledSpeed {
         Ok(match end {
             Some(why) => {
                 self.ended = Some(why.clone());
-                Answer::Last(
-                    Message::new(Body::Stop {
-                        ok: true,
-                        reason: why.clone(),
-                    }),
-                    why,
-                )
+                Answer::Last(stop(true, &why), why)
             }
             None => Answer::Continue(
                 Message::new(Body::Motion {
@@ -506,8 +512,7 @@ impl CoupledSpeed {
         let mut z = vec![None; grid.len()];
         let mut i = 0;
         for k in 0..grid.len() {
-            let (_, y) = self.grid.node(k);
-            if mirrored && y < 0.0 {
+            if !self.asked(self.grid.node(k).1) {
                 continue;
             }
             let vk = Vector3::new(
@@ -566,7 +571,7 @@ impl CoupledSpeed {
             ranks: self.solver.1,
             symmetry: self.symmetry,
             cfd_steps: self.cfd_log.len(),
-            points: self.grid_points(Vector2::zeros()).len() + self.probes.len(),
+            points: self.sampled_nodes() + self.probes.len(),
             open_water_cfd_n: self.open_water_cfd(),
             added_mass: self.added,
             ended: ended
@@ -595,11 +600,15 @@ fn whole_hull(step: &Step, mirrored: bool) -> (Vector3, Vector3, Vector3) {
 
 /// A refusal that says `why`.
 pub fn refusal(why: &str) -> Message {
-    Message {
-        protocol: PROTOCOL_VERSION,
-        body: Body::Refuse { reason: why.into() },
-        arrays: Vec::new(),
-    }
+    Message::new(Body::Refuse { reason: why.into() })
+}
+
+/// The end of the run: done (`ok`, the solver ends cleanly) or failed, and why.
+pub fn stop(ok: bool, reason: &str) -> Message {
+    Message::new(Body::Stop {
+        ok,
+        reason: reason.into(),
+    })
 }
 
 fn type_name(b: &Body) -> &'static str {

@@ -191,3 +191,14 @@ pub fn stderr_of_failure(out: &std::process::Output) -> String {
     );
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
+
+/// A ZeroMQ endpoint on a loopback port free now (for a `packice serve` of a test).
+#[allow(dead_code)]
+pub fn free_endpoint() -> String {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    format!("tcp://127.0.0.1:{port}")
+}
