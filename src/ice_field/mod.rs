@@ -26,7 +26,7 @@
 //! cannot hold is placed in the field's gaps by the random stage's search. Of the grids tried,
 //! the one whose every cell fits the largest even extra spacing is kept, and each cell spreads
 //! its spare room as that spacing. With the paper's classes on the paper's field this reaches
-//! about 91 % (the README gives the measured ceiling).
+//! about 91 % (docs/generator.md gives the measured ceiling).
 //!
 //! Why not compaction of a random field: packice measured it before choosing. Growing every
 //! floe from a shrunk random field (all sides scaled, overlaps removed after each growth step

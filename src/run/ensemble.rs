@@ -3,7 +3,7 @@
 //! resistances has a 95 % interval from their spread (Student's t, n - 1 degrees of freedom).
 //! One run's block-averaging interval holds only the noise of its own time series; the
 //! spread between fields also holds which floe chains happen to form, and on short windows it
-//! is the larger (see the README's "The resistance run").
+//! is the larger (see docs/resistance-run.md).
 
 use serde::Serialize;
 
@@ -93,7 +93,7 @@ mod tests {
 
     #[test]
     fn five_fields_give_the_t_interval_of_their_spread() {
-        // The five `quick` fields at 1.304 m/s of the README.
+        // The five `quick` fields at 1.304 m/s of docs/resistance-run.md.
         let r = [20.65, 17.57, 18.61, 13.99, 18.17];
         let fields: Vec<FieldResult> = r
             .iter()

@@ -396,7 +396,7 @@ pub struct Time {
     /// the DEM sub-steps of a CFD step), and the ship's body steps this often.
     pub fluid_interval_s: Positive,
     /// Let floes that cannot touch anything during a coupling interval skip its DEM steps
-    /// (moved once at its end; see the README).
+    /// (moved once at its end; see docs/dem.md).
     pub coasting: bool,
 }
 

@@ -1,4 +1,4 @@
-//! Scenes: typed, versioned TOML files (see `README.md`, "Scene reference").
+//! Scenes: typed, versioned TOML files (see `docs/scenes.md`).
 //!
 //! A scene is read in three steps, each of which can refuse it with the origin (file or
 //! built-in name), the line and column, the dotted key and what was expected:
