@@ -1847,3 +1847,27 @@ impl FloeSim {
         }
     }
 }
+
+/// Read-only views of the floes' state for the frames packice writes (see
+/// [`crate::output::vtk`]).
+impl FloeSim {
+    /// Whether floe `k` is coasting through the current coupling interval (a coasting floe
+    /// is awake, and moved by its held force alone).
+    pub fn is_coasting(&self, k: usize) -> bool {
+        self.coasting.get(k).copied().unwrap_or(false)
+    }
+
+    /// The contact force on floe `k` in the last force stage, N: the sum of its contacts with
+    /// other floes, the walls and the hull (its total force less gravity and the held
+    /// external force). Zero for a floe the stage did not step (asleep, coasting, or woken
+    /// after it).
+    pub fn contact_force(&self, k: usize) -> Vector3 {
+        let stepped = self.active.get(k).copied().unwrap_or(false)
+            && !self.coasting[k]
+            && !self.held_stale[k];
+        if !stepped {
+            return Vector3::zeros();
+        }
+        self.bodies.f[k] - self.gravity * self.bodies.mass[k] - self.held[k].0
+    }
+}
