@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, with its set-up:
-# - the Python packages of scripts/requirements.txt (meshio, for the tests that validate
-#   packice's meshes; pandas, matplotlib and pytest, for scripts/compare.py and its tests);
+# - the Python packages of scripts/requirements.txt (meshio and vtk, for the tests that
+#   validate packice's meshes and VTK files; pandas, matplotlib and pytest, for
+#   scripts/compare.py and its tests);
 # - for the coupled mode's end-to-end test (tests/coupled_openfoam.rs): Debian's OpenFOAM
 #   v1912, libzmq and a C++ compiler, installed with apt-get where that is possible (root on
 #   Debian); foam_case/Allrun then builds the coupling library itself (coupling/Allwmake).
@@ -9,11 +10,19 @@
 # - then the Python scripts' tests (scripts/tests) and every Rust test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if ! python3 -c "import meshio, numpy, pandas, matplotlib, pytest" 2>/dev/null; then
+pip_install() {
+  python3 -m pip install --quiet --disable-pip-version-check "$@" \
+    || python3 -m pip install --quiet --disable-pip-version-check --user --break-system-packages "$@"
+}
+if ! python3 -c "import meshio, numpy, pandas, matplotlib, pytest, vtkmodules.vtkIOXML" 2>/dev/null; then
   echo "installing scripts/requirements.txt"
-  python3 -m pip install --quiet --disable-pip-version-check -r scripts/requirements.txt \
-    || python3 -m pip install --quiet --disable-pip-version-check --user --break-system-packages \
-         -r scripts/requirements.txt
+  if ! pip_install -r scripts/requirements.txt; then
+    # Kitware's vtk has no wheel for every platform: the rest without it, and
+    # scripts/validate_mesh.py then skips its vtk check with a note.
+    echo "note: scripts/requirements.txt did not install whole; installing it without vtk"
+    grep -v '^vtk' scripts/requirements.txt > "${TMPDIR:-/tmp}/packice-requirements.txt"
+    pip_install -r "${TMPDIR:-/tmp}/packice-requirements.txt"
+  fi
 fi
 
 missing=()

@@ -64,7 +64,9 @@ fn generate_quick_writes_csv_json_png_and_vtp_that_agree() {
 
     let png = std::fs::read(dir.path().join("field.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
-    let vtp = std::fs::read_to_string(dir.path().join("floes.vtp")).unwrap();
+    // Binary: the XML header is text, the appended data not.
+    let vtp = std::fs::read(dir.path().join("floes.vtp")).unwrap();
+    let vtp = String::from_utf8_lossy(&vtp);
     let n = rows.len();
     assert!(vtp.contains(&format!(
         "NumberOfPoints=\"{}\" NumberOfPolys=\"{}\"",

@@ -159,15 +159,32 @@ fn packice_run_writes_the_time_series_and_the_summary() {
     }
     let achieved = p["concentration_achieved"].as_f64().unwrap();
     assert!((achieved - 0.40).abs() < 0.02, "concentration {achieved}");
-    // Frames: the collection lists floes and hull at each frame, both closed and outward.
+    // Frames: the collection lists floes and hull at each frame, both closed and outward, the
+    // floes with their state.
     let out_dir = dir.path().join("out");
     let pvd = std::fs::read_to_string(out_dir.join("frames_U0.500.pvd")).unwrap();
     assert!(pvd.contains("frames/U0.500/floes_0000.vtp") && pvd.contains("hull_0001.vtp"));
     let frames = out_dir.join("frames/U0.500");
-    common::assert_meshes_valid(&[
+    // (The script reads them with its own reader and, where the wheel is installed, vtk's.)
+    let reports = common::assert_meshes_valid(&[
         &frames.join("floes_0001.vtp"),
         &frames.join("hull_0001.vtp"),
+        &out_dir.join("frames_U0.500.pvd"),
     ]);
+    let floe_arrays = &reports[0]["arrays"]["cell"];
+    for name in [
+        "floe_id",
+        "class",
+        "velocity",
+        "angular_velocity",
+        "contact_force",
+        "activity",
+    ] {
+        assert!(
+            floe_arrays.as_array().unwrap().iter().any(|a| a == name),
+            "{name} missing: {floe_arrays}"
+        );
+    }
     assert!(frames.join("top_0000.png").is_file());
     let svg = std::fs::read_to_string(out_dir.join("force_U0.500.svg")).unwrap();
     assert!(svg.contains("<svg") && svg.contains("ice resistance"));
@@ -283,7 +300,7 @@ fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
             manifest.contains(&format!("\"seed\": {seed}")),
             "{manifest}"
         );
-        std::fs::read_to_string(folder.join("frames/U0.500/floes_0000.vtp")).unwrap()
+        std::fs::read(folder.join("frames/U0.500/floes_0000.vtp")).unwrap()
     };
     assert_ne!(first_frame("7"), first_frame("8"), "two seeds, one field");
     // A resumed run keeps the seed it started with: --seed is refused with --resume.

@@ -15,7 +15,7 @@ use packice::ice_field::{self, FieldSpec, IceField};
 use packice::math::{Real, Vector3};
 use packice::open_water;
 use packice::output::run_view;
-use packice::output::vtk::{self, PosedBox, PvdEntry};
+use packice::output::vtk::{self, PvdEntry};
 use packice::run::speed::{Advance, FrameLog, Prepared, SpeedCheckpoint, SpeedRun, SpeedRunner};
 use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
 
@@ -382,14 +382,8 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
     };
     bar.finish_and_clear();
     if status == Advance::Finished {
-        // The last state, then the collection.
+        // The last state (its frame rewrites the collection).
         write_frame(shared, &runner, &frames_dir, &tag, &mut frames)?;
-    }
-    if write_vtk {
-        vtk::write_pvd(
-            &frames.entries,
-            &shared.out.join(format!("frames_{tag}.pvd")),
-        )?;
     }
     let r = runner.finish();
     write_timeseries(&shared.out.join(format!("timeseries_{tag}.csv")), &r)?;
@@ -413,7 +407,8 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
     Ok(r)
 }
 
-/// Writes the next frame of a speed: floes and hull as VTK, the top view as PNG.
+/// Writes the next frame of a speed: floes and hull as VTK (and the `.pvd` collection
+/// anew), the top view as PNG.
 pub(super) fn write_frame(
     shared: &Shared,
     runner: &SpeedRunner,
@@ -427,20 +422,15 @@ pub(super) fn write_frame(
     let t = runner.sim.time;
     let pose = runner.hull_pose();
     if s.output.vtk {
-        let b = &runner.sim.bodies;
-        let boxes: Vec<PosedBox> = (0..b.len())
-            .map(|i| PosedBox {
-                centre: b.x[i],
-                rotation: b.q[i],
-                size: runner.sim.size[i],
-                id: shared.field.floes[i].id as u32,
-                class: shared.field.floes[i].class as u32,
-            })
-            .collect();
         let floes = format!("floes_{k:04}.vtp");
         let hull = format!("hull_{k:04}.vtp");
-        vtk::write_boxes(&boxes, &dir.join(&floes))?;
-        vtk::write_mesh(&shared.hull.mesh, &pose, &dir.join(&hull))?;
+        vtk::write_floe_frame(&runner.sim, shared.field, &dir.join(&floes))?;
+        let load = vtk::HullLoad {
+            time_s: t,
+            ice_force_n: runner.sim.hull_forces.force,
+            contacts: runner.sim.hull_forces.contacts,
+        };
+        vtk::write_mesh(&shared.hull.mesh, &pose, Some(&load), &dir.join(&hull))?;
         for (part, file) in [(0, floes), (1, hull)] {
             frames.entries.push(PvdEntry {
                 time_s: t,
@@ -448,6 +438,11 @@ pub(super) fn write_frame(
                 file: format!("frames/{tag}/{file}"),
             });
         }
+        // The collection is current after every frame, so that a long run can be watched.
+        vtk::write_pvd(
+            &frames.entries,
+            &shared.out.join(format!("frames_{tag}.pvd")),
+        )?;
     }
     if s.output.png {
         let outline = run_view::waterline_outline(&shared.hull.mesh, shared.hull.draft_m, &pose);

@@ -15,7 +15,6 @@ use packice::coupling::link::CfdLink;
 use packice::coupling::protocol::{self, Body, PROTOCOL_VERSION};
 use packice::open_water;
 use packice::output::run_view;
-use packice::output::vtk;
 use packice::run::coupled::{Answer, CoupledSpeed, refusal, stop};
 use packice::run::speed::{FrameLog, Prepared};
 use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
@@ -221,15 +220,9 @@ fn serve(
     loop {
         let runner = &coupled.runner;
         if pictures && runner.sim.time + 0.5 * runner.sim.dt >= frames.next_s {
+            // (The frame rewrites the `.pvd` collection, so that a long run can be watched.)
             write_frame(shared, runner, &dir, tag, frames)?;
             frames.next_s += frame_every;
-            if s.output.vtk {
-                // Current after every frame, so that a long run can be watched.
-                vtk::write_pvd(
-                    &frames.entries,
-                    &shared.out.join(format!("frames_{tag}.pvd")),
-                )?;
-            }
         }
         if runner.sim.time >= next_checkpoint_s {
             let mut checkpoint = runner.checkpoint();
@@ -297,9 +290,6 @@ fn write_outputs(
     if s.output.vtk || s.output.png {
         let dir = out.join("frames").join(tag);
         write_frame(shared, &coupled.runner, &dir, tag, &mut frames)?;
-    }
-    if s.output.vtk {
-        vtk::write_pvd(&frames.entries, &out.join(format!("frames_{tag}.pvd")))?;
     }
     write_cfd_log(&out.join(format!("cfd_{tag}.csv")), &coupled)?;
     write_probe_log(&out.join(format!("probes_{tag}.csv")), &coupled)?;

@@ -125,17 +125,35 @@ model = "{flow}"
     )
 }
 
-/// Runs `scripts/validate_mesh.py` (meshio) on `paths` with `--json`: every surface must be
-/// watertight, oriented and outward. Returns its report on each file.
+/// Runs `scripts/validate_mesh.py` (meshio, its own VTK reader and, where the wheel is
+/// installed, Kitware's vtk readers) on `paths` with `--json`: every surface must be
+/// watertight, oriented and outward, and vtk must read every VTK file as the script's reader
+/// does. Returns its report on each file.
 #[allow(dead_code)]
 pub fn assert_meshes_valid(paths: &[&std::path::Path]) -> Vec<serde_json::Value> {
+    validate_mesh(paths, &["--json"])
+}
+
+/// As [`assert_meshes_valid`], with each data array's values as the script and vtk read them
+/// (`arrays` and `vtk` of each report; `vtk` is `{"skipped": why}` without the wheel).
+#[allow(dead_code)]
+pub fn read_vtk_arrays(path: &std::path::Path) -> serde_json::Value {
+    validate_mesh(&[path], &["--json", "--arrays"]).remove(0)
+}
+
+fn validate_mesh(paths: &[&std::path::Path], options: &[&str]) -> Vec<serde_json::Value> {
     let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate_mesh.py");
     let out = std::process::Command::new("python3")
         .arg(&script)
         .args(paths)
-        .arg("--json")
+        .args(options)
         .output()
         .expect("python3 runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if !stderr.is_empty() {
+        // The note that the vtk check was skipped, if it was.
+        eprintln!("{stderr}");
+    }
     assert!(
         out.status.success(),
         "validate_mesh.py failed (is meshio installed? scripts/test_all.sh installs it):\n{}{}",
