@@ -14,6 +14,7 @@ use packice::hull::{self, ShipHull};
 use packice::ice_field::{self, FieldSpec, IceField};
 use packice::math::{Real, Vector3};
 use packice::open_water;
+use packice::output::Activity;
 use packice::output::run_view;
 use packice::output::vtk::{self, PvdEntry};
 use packice::run::speed::{Advance, FrameLog, Prepared, SpeedCheckpoint, SpeedRun, SpeedRunner};
@@ -453,11 +454,20 @@ pub(super) fn write_frame(
             (bow - length - 2.0).max(0.0),
             (bow + 2.0).min(s.tank.length_m.get()),
         );
+        let activity: Vec<Activity> = (0..runner.sim.bodies.len())
+            .map(|i| Activity::of(&runner.sim, i))
+            .collect();
         run_view::write_top_view(
             &runner.floe_tops(),
+            &activity,
             &outline,
             x,
             (-half, half),
+            &run_view::TopViewLabel {
+                scene: &s.name,
+                speed_mps: runner.speed_mps,
+                time_s: t,
+            },
             &dir.join(format!("top_{k:04}.png")),
         )?;
     }
