@@ -256,6 +256,7 @@ def vtk_check(path, ours):
             if not np.array_equal(theirs, ours["point_coordinates"]):
                 problems.append("point coordinates differ between vtk and this script")
     result["ok"] = not problems
+    result["compared"] = ours is not None
     result["problems"] = problems
     return result
 
@@ -329,7 +330,8 @@ def main():
             continue
         vtk = result["vtk"]
         read = ("vtk: skipped (%s)" % vtk["skipped"] if "skipped" in vtk else
-                "vtk reads it, agreeing" if vtk["ok"] else
+                ("vtk reads it as this script does" if vtk.get("compared") else "vtk reads it")
+                if vtk["ok"] else
                 "vtk: " + "; ".join(vtk.get("problems", ["failed"])))
         if path.endswith(".pvd"):
             print("%s: %d datasets, %s; %s" % (path, result["datasets"],
