@@ -65,4 +65,50 @@ mod tests {
             assert_eq!(a.uniform().to_bits(), b.uniform().to_bits());
         }
     }
+
+    /// The stream itself, pinned: these words are what ChaCha8 seeded by `seed_from_u64`
+    /// (rand_core's PCG32 expansion of the seed into the 32-byte key, stream 0, counter from
+    /// 0) gives today, so that a change of RNG crate, rand_core version or seeding is seen
+    /// here and not as a silently different field. Only change these deliberately, with the
+    /// reason in the commit: every scene's seed then names a different field.
+    #[test]
+    fn the_stream_is_pinned() {
+        let words = |seed: u64, n: usize| {
+            let mut r = SeededRng::new(seed);
+            (0..n).map(|_| r.0.next_u64()).collect::<Vec<u64>>()
+        };
+        assert_eq!(
+            words(0, 4),
+            [
+                0xb585f767a79a3b6c,
+                0x7746a55fbad8c037,
+                0xb2fb0d3281e2a6e6,
+                0x0f6760a48f9b887c
+            ]
+        );
+        assert_eq!(
+            words(42, 4),
+            [
+                0xae90bfb5395d5ba1,
+                0xf3453fc625799188,
+                0x6d71b708c5b6538c,
+                0xa09ab2f958166752
+            ]
+        );
+        // Word 1000 lies many 64-byte blocks on: the block counter is pinned too.
+        assert_eq!(words(7, 1000)[999], 0x96501feac65b8528);
+
+        // The maps to packice's distributions on top of it.
+        let mut r = SeededRng::new(9);
+        let u: Vec<Real> = (0..3).map(|_| r.uniform()).collect();
+        assert_eq!(
+            u,
+            [0.1141227519848782, 0.7820086364988242, 0.3442288918808414]
+        );
+        let b: Vec<usize> = (0..5).map(|_| r.below(1000)).collect();
+        assert_eq!(b, [173, 585, 310, 581, 245]);
+        let mut v: Vec<u32> = (0..10).collect();
+        r.shuffle(&mut v);
+        assert_eq!(v, [6, 2, 0, 7, 5, 8, 1, 4, 3, 9]);
+    }
 }

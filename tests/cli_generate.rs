@@ -171,3 +171,53 @@ fn generate_paper_c60_at_80_percent_meets_every_count() {
     let csv = std::fs::read_to_string(dir.path().join("floes.csv")).unwrap();
     assert_eq!(csv.lines().count() as u64, total + 1);
 }
+
+/// FNV-1a, 64 bits: a fingerprint of a file's exact bytes (no cryptographic need here).
+fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x100000001b3)
+    })
+}
+
+/// The field a seed names, pinned to the byte: `floes.csv` of `packice generate quick --seed 9`
+/// through the random stage (the default 0.6) and through the ordered domains and their gaps
+/// (0.8), each by its length, first and last rows and a hash of the whole file. A change of
+/// the random stream (RNG crate, seeding) or of the generator shows here; update these only
+/// deliberately, saying why in the commit, since every published seed then names another field.
+#[test]
+fn the_field_of_a_seed_is_pinned_to_the_byte() {
+    let cases: [(&[&str], usize, &str, &str, u64); 2] = [
+        (
+            &[],
+            1251,
+            "0,5,0.15,0.15,0.02,12.6075,0.9424999999999999,-0.008356520868781902,0.35852719924314336",
+            "1250,0,0.075,0.075,0.02,12.20323659139084,-0.20623062814211052,-0.008356520868781902,1.0589700678650003",
+            0xa0607980b75bd0d8,
+        ),
+        (
+            &["--concentration", "0.8"],
+            1669,
+            "0,5,0.15,0.15,0.02,8.098613547983117,-1.2276572765319211,-0.008356520868781902,0.35852719924314336",
+            "1668,0,0.075,0.075,0.02,8.044380236022889,1.6272551484050366,-0.008356520868781902,0.18271838668796783",
+            0xccfc8af99efc2a77,
+        ),
+    ];
+    for (extra, floes, first, last, hash) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let out = packice()
+            .args(["generate", "quick", "--seed", "9", "--no-pictures"])
+            .args(extra)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        common::assert_succeeded(&out);
+        let csv = std::fs::read(dir.path().join("floes.csv")).unwrap();
+        let text = std::str::from_utf8(&csv).unwrap();
+        let rows: Vec<&str> = text.lines().skip(1).collect();
+        assert_eq!(rows.len(), floes, "{extra:?}");
+        assert_eq!(rows[0], first, "{extra:?}");
+        assert_eq!(rows[rows.len() - 1], last, "{extra:?}");
+        assert_eq!(fnv1a64(&csv), hash, "{extra:?}: floes.csv changed");
+    }
+}
