@@ -1,12 +1,15 @@
 //! The seeded random-number stream used by every stochastic part of packice.
 //!
-//! ChaCha8 (from `rand_chacha`) is portable and value-stable across platforms and crate
-//! versions, so a seed written in a scene reproduces the same field everywhere. The helpers
-//! below map its 64-bit words to the few distributions packice needs, with the mapping fixed
-//! here rather than left to a library whose algorithms may change between versions.
+//! ChaCha8 (the `chacha20` crate's RNG, RustCrypto's, which `rand` 0.10 itself builds on;
+//! it replaced the unmaintained `rand_chacha`, with the same stream to the bit) is portable
+//! and value-stable across platforms and crate versions, so a seed written in a scene
+//! reproduces the same field everywhere; `the_stream_is_pinned` below holds it to that. The
+//! helpers below map its 64-bit words to the few distributions packice needs, with the
+//! mapping fixed here rather than left to a library whose algorithms may change between
+//! versions.
 
-use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::{Rng, SeedableRng};
+use chacha20::ChaCha8Rng;
+use chacha20::rand_core::{Rng, SeedableRng};
 
 use crate::math::Real;
 
