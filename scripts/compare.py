@@ -14,7 +14,7 @@ evaluated at) and timeseries_U<speed>.csv (for Fig. 6; the columns t_s and ice_f
 Run folders of the same scene (the same scene text in run.json and the same --duration) form
 one series, combined as `packice ensemble` combines `--seed` runs: at each speed the
 fields' ice resistances are independent samples, so the series' value is their mean and its
-95 % interval Student's t (n - 1 degrees of freedom, 2.042 beyond 30) times their standard
+95 % interval Student's t (n - 1 degrees of freedom, exact at any n) times their standard
 deviation over sqrt(n); the total is combined the same way from each field's total. A speed
 that only one run of a series finished keeps that run's own interval (block averaging of its
 time series, 10 blocks). Two folders of one series with the same seed are refused (the same
@@ -40,11 +40,6 @@ HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import ice_formulas  # noqa: E402
-
-# Student's t at 97.5 % for 1..30 degrees of freedom, as packice's src/stats.rs.
-T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
-        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-        2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
 
 QUANTITIES = {
     "ice_resistance": "ice resistance",
@@ -79,8 +74,52 @@ class InputError(Exception):
     """Bad input: printed as `error: ...` with a non-zero exit, no traceback."""
 
 
+# --- Student's t, exact, as packice's src/stats.rs -------------------------------------------
+
+def t_two_sided(t, dof):
+    """P(|T| < t), t >= 0, for Student's t with dof >= 1 degrees of freedom: the finite sums
+    of Abramowitz and Stegun (1964) 26.7.3 (odd dof) and 26.7.4 (even dof) in powers of
+    c = cos(theta), theta = atan(t / sqrt(dof)); for whole dof they equal the regularised
+    incomplete beta 1 - I_x(dof/2, 1/2) at x = dof / (dof + t^2)."""
+    theta = math.atan(t / math.sqrt(dof))
+    sin, cos = math.sin(theta), math.cos(theta)
+    c2 = cos * cos
+    odd = dof % 2 == 1
+    terms = (dof - 3) // 2 if odd else (dof - 2) // 2
+    term = total = 1.0
+    for j in range(1, terms + 1):
+        term *= ((2 * j) / (2 * j + 1) if odd else (2 * j - 1) / (2 * j)) * c2
+        total += term
+    if odd:
+        return 2.0 / math.pi * (theta + (sin * cos * total if dof > 1 else 0.0))
+    return sin * total
+
+
+def t_quantile(p, dof):
+    """The p quantile (0 < p < 1) of Student's t with dof >= 1 degrees of freedom: the root of
+    t_two_sided at 2 p - 1, by doubling a bracket from [0, 1] and bisecting it until it is one
+    float wide (within 1e-14 relative; no table, so as right beyond 30 dof as below)."""
+    if not 0.0 < p < 1.0 or dof < 1:
+        raise ValueError(f"t quantile at p = {p}, dof = {dof}")
+    if p < 0.5:
+        return -t_quantile(1.0 - p, dof)
+    target = 2.0 * p - 1.0
+    lo, hi = 0.0, 1.0
+    while math.isfinite(hi) and t_two_sided(hi, dof) < target:
+        lo, hi = hi, 2.0 * hi
+    while True:
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            return hi
+        if t_two_sided(mid, dof) < target:
+            lo = mid
+        else:
+            hi = mid
+
+
 def t975(dof):
-    return T975[min(max(dof, 1), 30) - 1]
+    """Student's t at 97.5 % (two-sided 95 %), exact; 0 degrees of freedom taken as 1."""
+    return t_quantile(0.975, max(dof, 1))
 
 
 def mean_interval(values):

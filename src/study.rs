@@ -477,8 +477,10 @@ mod tests {
         let s = combine("x", Knob::Dt, 1.0, &values, reference, &runs);
         let e = s.rows[0].error_n.unwrap();
         assert!((e.mean - 1.0).abs() < 1e-12);
-        // sd of (1.0, 1.2, 0.8) = 0.2; t(2) = 4.303; / sqrt(3).
-        assert!((e.ci95 - 4.303 * 0.2 / 3f64.sqrt()).abs() < 1e-9, "{e:?}");
+        // sd of (1.0, 1.2, 0.8) = 0.2; t(0.975, 2) = 0.95 sqrt(2 / (1 - 0.95^2)) = 4.3027;
+        // / sqrt(3).
+        let t2 = 0.95 * (2.0_f64 / (1.0 - 0.95 * 0.95)).sqrt();
+        assert!((e.ci95 - t2 * 0.2 / 3f64.sqrt()).abs() < 1e-9, "{e:?}");
         assert!(s.rows[0].significant);
         assert!((s.rows[0].relative_error.unwrap() - 1.0 / 15.0).abs() < 1e-12);
         assert_eq!(s.rows[1].error_n.unwrap().mean, 0.0);

@@ -70,12 +70,11 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
     let m = &speed["ice_resistance_n"];
     let mean = m["mean"].as_f64().unwrap();
     assert!((mean - (ra + rb) / 2.0).abs() < 1e-12 * mean);
-    // Two samples: s = |a - b| / sqrt(2), half-width t(0.975, 1) s / sqrt(2).
+    // Two samples: s = |a - b| / sqrt(2), half-width t(0.975, 1) s / sqrt(2), t at one
+    // degree of freedom the Cauchy's tan(0.475 pi) = 12.7062.
     let ci = m["ci95"].as_f64().unwrap();
-    assert!(
-        (ci - 12.706 * (ra - rb).abs() / 2.0).abs() < 1e-9 * ci,
-        "{ci}"
-    );
+    let t1 = (0.475 * std::f64::consts::PI).tan();
+    assert!((ci - t1 * (ra - rb).abs() / 2.0).abs() < 1e-9 * ci, "{ci}");
     let sd = speed["between_field_sd_n"].as_f64().unwrap();
     assert!((sd - (ra - rb).abs() / 2f64.sqrt()).abs() < 1e-9 * sd);
     let total = speed["total_resistance_n"].as_f64().unwrap();

@@ -52,7 +52,8 @@ fn a_dt_study_pairs_the_runs_packice_run_makes() {
         }
     }
     // The reference is the smaller step; the other value's error is the mean of its paired
-    // differences, with the t interval of two (12.706 sd / sqrt 2).
+    // differences, with the t interval of two (t(0.975, 1) sd / sqrt 2, t = tan(0.475 pi) =
+    // 12.7062, the Cauchy's quantile).
     let s = json(&out.join("study.json"));
     assert_eq!(s["reference"], "0.2");
     let rows = s["rows"].as_array().unwrap();
@@ -63,7 +64,7 @@ fn a_dt_study_pairs_the_runs_packice_run_makes() {
         .map(|&k| r[&("0.4".to_owned(), k)] - r[&("0.2".to_owned(), k)])
         .collect();
     let mean = 0.5 * (d[0] + d[1]);
-    let ci = 12.706 * (d[0] - d[1]).abs() / 2.0;
+    let ci = (0.475 * std::f64::consts::PI).tan() * (d[0] - d[1]).abs() / 2.0;
     let e = &rows[1]["error_n"];
     assert!(
         (e["mean"].as_f64().unwrap() - mean).abs() < 1e-9,

@@ -17,8 +17,11 @@ FIXTURES = pathlib.Path(__file__).resolve().parent / "fixtures"
 SEED1 = FIXTURES / "quick_seed1"
 SEED2 = FIXTURES / "quick_seed2"
 G = 9.80665
+# t(0.975) at one degree of freedom: the Cauchy's quantile tan(pi (0.975 - 1/2)) = 12.7062.
+T1 = math.tan(0.475 * math.pi)
 
 sys.path.insert(0, str(SCRIPTS))
+import compare  # noqa: E402
 import ice_formulas  # noqa: E402
 
 
@@ -96,6 +99,39 @@ def test_a_formula_without_a_beam_is_not_evaluated():
 
 # --- the run points and the ensemble ---------------------------------------------------
 
+# --- Student's t ------------------------------------------------------------------------
+
+def test_t_quantile_matches_the_standard_table_at_and_beyond_30_dof():
+    # t(0.975, dof) of a standard t table, to its three decimals; the old table stopped at 30.
+    table = {1: 12.706, 2: 4.303, 5: 2.571, 10: 2.228, 30: 2.042, 31: 2.040, 40: 2.021,
+             60: 2.000, 100: 1.984, 120: 1.980, 1000: 1.962}
+    for dof, t in table.items():
+        assert abs(compare.t975(dof) - t) <= 0.0005, (dof, compare.t975(dof))
+    # To 1e-13 against the incomplete beta at 30 digits (mpmath 1.3), the same values the
+    # Rust tests of src/stats.rs use, and the closed forms at 1 and 2 dof.
+    for p, dof, t in [(0.975, 3, 3.1824463052837096), (0.975, 10, 2.2281388519862747),
+                      (0.975, 30, 2.0422724563012383), (0.975, 31, 2.0395134463964085),
+                      (0.975, 40, 2.0210753903062734), (0.975, 100, 1.9839715185235523),
+                      (0.975, 1000, 1.9623390808264085), (0.995, 7, 3.499483297350494),
+                      (0.9, 4, 1.533206274058944)]:
+        assert compare.t_quantile(p, dof) == pytest.approx(t, rel=1e-13), (p, dof)
+        assert compare.t_quantile(1 - p, dof) == -compare.t_quantile(p, dof)
+    for p in (0.6, 0.975, 0.9995):
+        assert compare.t_quantile(p, 1) == pytest.approx(math.tan(math.pi * (p - 0.5)), rel=1e-13)
+        a = 2 * p - 1
+        assert compare.t_quantile(p, 2) == pytest.approx(a * math.sqrt(2 / (1 - a * a)),
+                                                        rel=1e-13)
+
+
+def test_forty_one_fields_get_the_t_interval_of_40_dof():
+    # 41 independent values 0, 1, ..., 40: mean 20, s^2 = 41 * 42 / 12 = 143.5, so the
+    # half-width is t(0.975, 40) sqrt(143.5 / 41) = 2.0211 * 1.8708 (the old table's 2.042
+    # made it 1 % wide).
+    mean, ci = compare.mean_interval([float(k) for k in range(41)])
+    assert mean == 20.0
+    assert ci == pytest.approx(2.0210753903062734 * math.sqrt(143.5 / 41), rel=1e-13)
+
+
 def test_formula_rows_are_written_and_printed_at_the_runs_parameters(ensemble):
     r, out, _ = ensemble
     rows = [x for x in read_rows(out) if x["kind"] == "formula"]
@@ -116,8 +152,8 @@ def test_two_fields_give_the_t_interval_of_their_spread(ensemble):
     for u in (0.997, 1.304):
         a = speed(SEED1, u)["ice_resistance_n"]["mean"]
         b = speed(SEED2, u)["ice_resistance_n"]["mean"]
-        # n = 2: s = |a - b| / sqrt(2), half-width t(0.975, 1) s / sqrt(2) = 12.706 |a - b| / 2.
-        mean, ci = (a + b) / 2, 12.706 * abs(a - b) / 2
+        # n = 2: s = |a - b| / sqrt(2), half-width t(0.975, 1) s / sqrt(2) = T1 |a - b| / 2.
+        mean, ci = (a + b) / 2, T1 * abs(a - b) / 2
         ice = [x for x in rows if x["quantity"] == "ice_resistance"
                and float(x["speed_mps"]) == u]
         assert ice and all(float(x["value_n"]) == pytest.approx(mean, rel=1e-5) for x in ice)
@@ -184,7 +220,7 @@ def test_a_reference_csv_gives_the_relative_deviation(tmp_path):
     a = speed(SEED1, 1.304)["ice_resistance_n"]["mean"]
     b = speed(SEED2, 1.304)["ice_resistance_n"]["mean"]
     ow = speed(SEED1, 1.304)["open_water_resistance_n"]
-    total, ci = (a + b) / 2 + ow, 12.706 * abs(a - b) / 2
+    total, ci = (a + b) / 2 + ow, T1 * abs(a - b) / 2
     row, = [x for x in read_rows(tmp_path / "cmp") if x["reference_set"] == "zou-model-test"]
     assert row["quantity"] == "total_resistance" and row["kind"] == "model test"
     assert float(row["deviation_pct"]) == pytest.approx(100 * (total - 40) / 40, rel=1e-4)

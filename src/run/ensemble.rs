@@ -93,12 +93,15 @@ mod tests {
 
     #[test]
     fn five_fields_give_the_t_interval_of_their_spread() {
-        // The five `quick` fields at 1.304 m/s of docs/resistance-run.md.
+        // The five `quick` fields at 1.304 m/s of docs/resistance-run.md. t(0.975) at 4 and 9
+        // degrees of freedom, from the incomplete beta at 30 digits (mpmath 1.3), as in
+        // src/stats.rs.
+        let (t4, t9) = (2.7764451051977943, 2.2621571627982053);
         let r = [20.65, 17.57, 18.61, 13.99, 18.17];
         let fields: Vec<FieldResult> = r
             .iter()
             .zip([1, 2, 3, 4, 2024])
-            .map(|(&m, k)| field(k, 1.304, m, 2.262 * 1.2))
+            .map(|(&m, k)| field(k, 1.304, m, t9 * 1.2))
             .collect();
         let e = combine(&fields);
         assert_eq!(e.len(), 1);
@@ -109,9 +112,9 @@ mod tests {
         assert!((c.mean - 17.798).abs() < 1e-9, "{}", c.mean);
         assert!((e.between_field_sd_n.unwrap() - sd).abs() < 1e-12);
         assert!((sd - 2.4229).abs() < 1e-3, "{sd}");
-        assert!((c.ci95 - 2.776 * sd / 5.0_f64.sqrt()).abs() < 1e-12);
+        assert!((c.ci95 - t4 * sd / 5.0_f64.sqrt()).abs() < 1e-12);
         assert_eq!(c.blocks, 5);
-        // Each run stated ± 2.262 x 1.2 with 10 blocks: a standard error of 1.2 N.
+        // Each run stated ± t9 x 1.2 with 10 blocks: a standard error of 1.2 N.
         assert!((e.one_run_standard_error_n - 1.2).abs() < 1e-12);
         assert_eq!(e.seeds, vec![1, 2, 3, 4, 2024]);
         assert_eq!(e.wall_s, 500.0);
@@ -131,8 +134,9 @@ mod tests {
         assert!(e[0].ice_resistance_n.is_none() && e[0].between_field_sd_n.is_none());
         assert_eq!(e[0].seeds, vec![1]);
         let c = e[1].ice_resistance_n.unwrap();
-        // Two fields, 18 and 20: mean 19, s = sqrt(2), half-width 12.706 s / sqrt(2).
+        // Two fields, 18 and 20: mean 19, s = sqrt(2), half-width t(0.975, 1) s / sqrt(2),
+        // t at one degree of freedom the Cauchy's tan(0.475 pi) = 12.7062.
         assert_eq!(c.mean, 19.0);
-        assert!((c.ci95 - 12.706).abs() < 1e-12);
+        assert!((c.ci95 - (0.475 * std::f64::consts::PI).tan()).abs() < 1e-12);
     }
 }
