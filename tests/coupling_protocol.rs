@@ -184,6 +184,25 @@ fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
             .unwrap();
+    // The scene as served: the coupled flow with the command line's endpoint and timeout
+    // over the scene's own settings, and the defaults the scene left out.
+    let resolved_path = folder.join(packice::scene::RESOLVED_SCENE_FILE);
+    let resolved = packice::scene::parse(
+        &std::fs::read_to_string(&resolved_path).unwrap(),
+        packice::scene::SceneOrigin::File(resolved_path),
+    )
+    .unwrap()
+    .scene;
+    let packice::scene::Flow::Openfoam(cfg) = &resolved.flow else {
+        panic!("{:?}", resolved.flow)
+    };
+    assert_eq!(
+        (cfg.endpoint.as_str(), cfg.timeout_s.get(), cfg.ramp_s.get()),
+        (endpoint.as_str(), 20.0, 0.05)
+    );
+    assert_eq!((cfg.hull_patch.as_str(), cfg.surface_probes), ("hull", 21));
+    assert_eq!(cfg.probes, [[3.0, 0.1, -0.01]]);
+    assert_eq!(resolved.ship.as_ref().unwrap().speeds_mps[0].get(), SPEED);
     let coupled = &summary["speeds"][0]["coupled"];
     // The whole hull: twice the half mesh's -10 N.
     let cfd = coupled["open_water_cfd_n"]["mean"].as_f64().unwrap();

@@ -312,3 +312,62 @@ fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
     let err = common::stderr_of_failure(&out);
     assert!(err.contains("--seed") && err.contains("--resume"), "{err}");
 }
+
+/// `scene.resolved.toml`, beside `run.json` (which keeps the text as written): the scene as
+/// the run used it, with --seed, --speeds and --duration applied and every default filled in,
+/// a scene file that reads back to exactly the scene the library resolves for the same run.
+#[test]
+fn the_run_folder_holds_the_scene_as_used_and_it_reads_back_equal() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene_path = dir.path().join("small.toml");
+    std::fs::write(&scene_path, SCENE).unwrap();
+    let out_dir = dir.path().join("out");
+    let out = common::packice()
+        .args([
+            "run",
+            scene_path.to_str().unwrap(),
+            "--quiet",
+            "--seed",
+            "11",
+        ])
+        .args(["--speeds", "0.6", "--duration", "0.01", "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    common::assert_succeeded(&out);
+    let path = out_dir.join(scene::RESOLVED_SCENE_FILE);
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("# The scene as packice"), "{text}");
+    let back = scene::parse(&text, scene::SceneOrigin::File(path)).unwrap();
+
+    // The same run, resolved by the library.
+    let mut loaded = scene::load(scene_path.to_str().unwrap()).unwrap();
+    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    loaded.scene.seed = 11;
+    loaded.scene.ship.as_mut().unwrap().speeds_mps = vec![scene::Positive::new(0.6).unwrap()];
+    loaded.scene.time.duration_s = scene::Positive::new(0.01);
+    let expected = loaded.resolved(&hull);
+    assert_eq!(back.scene, expected);
+    // ... which is the scene as given with what the run filled in.
+    let s = &back.scene;
+    let ship = s.ship.as_ref().unwrap();
+    assert_eq!(s.seed, 11);
+    assert_eq!(ship.speeds_mps, [scene::Positive::new(0.6).unwrap()]);
+    assert_eq!(s.time.duration_s.map(|d| d.get()), Some(0.01));
+    assert_eq!(ship.kg_m.map(|k| k.get()), Some(0.55 * 0.45));
+    assert_eq!(s.contact.wall_ice.as_ref(), Some(&s.contact.ice_ice));
+    assert_eq!(s.time.dt_safety_factor.get(), 0.2);
+    assert_eq!(s.resistance.min_window_m.map(|m| m.get()), Some(5.0));
+    for key in [
+        "stations = 40",
+        "block_coefficient = 0.85",
+        "coasting = true",
+    ] {
+        assert!(text.contains(key), "{key} missing from\n{text}");
+    }
+    // Resolving it again changes nothing, and run.json still has the text as written.
+    assert_eq!(back.resolved(&hull), back.scene);
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(manifest["scene_source"], SCENE);
+}

@@ -8,6 +8,8 @@ mod common;
 use std::collections::HashMap;
 use std::path::Path;
 
+use packice::scene;
+
 const SPEED: &str = "0.8";
 
 fn scene(dir: &Path) -> std::path::PathBuf {
@@ -107,6 +109,20 @@ fn a_dt_study_pairs_the_runs_packice_run_makes() {
     assert_eq!(
         summary["speeds"][0]["ice_resistance_n"]["mean"].as_f64(),
         Some(r[&("0.4".to_owned(), 4)])
+    );
+    // ... of the same scene as used, which each writes out beside its result.
+    let resolved = |p: &Path| {
+        let text = std::fs::read_to_string(p).unwrap();
+        scene::parse(&text, scene::SceneOrigin::File(p.to_path_buf()))
+            .unwrap()
+            .scene
+    };
+    let study_scene = resolved(&out.join("results/dt=0.4_seed4.scene.resolved.toml"));
+    assert_eq!(study_scene.seed, 4);
+    assert_eq!(study_scene.time.dt_safety_factor.get(), 0.4);
+    assert_eq!(
+        study_scene,
+        resolved(&dir.path().join("direct").join(scene::RESOLVED_SCENE_FILE))
     );
 
     // Again: nothing to run, the same study.

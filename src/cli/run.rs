@@ -20,7 +20,7 @@ use packice::output::vtk::{self, PvdEntry};
 use packice::run::speed::{Advance, FrameLog, Prepared, SpeedCheckpoint, SpeedRun, SpeedRunner};
 use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
 
-use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary};
+use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};
 
 /// Raised by Ctrl-C: the speeds stop at their next coupling step and write what they have.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -171,6 +171,13 @@ pub fn run(args: Args) -> Result<()> {
     // checkpoints and partial outputs.
     on_ctrl_c(&STOP, "writing checkpoints")?;
     let (hull, field, open) = scene_parts(&loaded, &speeds)?;
+    write_resolved_scene(
+        &out.join(scene::RESOLVED_SCENE_FILE),
+        &loaded,
+        &hull,
+        &speeds,
+        manifest.duration_s,
+    )?;
     println!(
         "{}: {} floes, {} speed(s) on {} thread(s); {} {}",
         s.name,

@@ -1,6 +1,7 @@
 //! What a run folder holds for the commands that read it back: `run.json`, what the run was
 //! started with (for `packice run --resume`), and `summary.json`, its results (for the
 //! table, and for `packice ensemble`). One definition of each file, written and read here.
+//! Beside them, for the reader, `scene.resolved.toml`: the scene as the run used it.
 
 use std::path::Path;
 
@@ -16,7 +17,7 @@ use packice::math::GRAVITY_MPS2;
 use packice::run::channel::ChannelReport;
 use packice::run::coupled::CoupledReport;
 use packice::run::speed::SpeedRun;
-use packice::scene::{self, LoadedScene, SceneOrigin};
+use packice::scene::{self, LoadedScene, Positive, SceneOrigin};
 use packice::stats::MeanWithInterval;
 
 /// What a run was started with, kept in its folder for `--resume`.
@@ -65,6 +66,46 @@ impl RunManifest {
         };
         Ok(loaded)
     }
+}
+
+/// Writes `path` (a run folder's [`scene::RESOLVED_SCENE_FILE`]): the scene of `loaded` as a
+/// run with `hull` uses it at `speeds` for `duration_s` (the seed already set on `loaded`),
+/// every default filled in (see [`LoadedScene::resolved`]), a scene file `packice run` reads.
+pub fn write_resolved_scene(
+    path: &Path,
+    loaded: &LoadedScene,
+    hull: &ShipHull,
+    speeds: &[f64],
+    duration_s: Option<f64>,
+) -> Result<()> {
+    let mut used = loaded.clone();
+    if let Some(ship) = &mut used.scene.ship {
+        ship.speeds_mps = speeds
+            .iter()
+            .map(|&v| Positive::new(v).with_context(|| format!("speed {v} m/s")))
+            .collect::<Result<_>>()?;
+    }
+    if let Some(d) = duration_s {
+        used.scene.time.duration_s =
+            Some(Positive::new(d).with_context(|| format!("duration {d} s"))?);
+    }
+    let header = format!(
+        "The scene as packice {} ran it, from the {}:\n\
+         every default filled in, the seed, speeds and duration the run was given, paths made\n\
+         absolute. A scene file (`packice run` reads it); run.json keeps the text as written.\n\
+         \n\
+         These keys, where absent, have no one value: time.dt_s (the stable step, computed per\n\
+         speed: see summary.json), time.duration_s (sail until the bow has left the ice),\n\
+         resistance.target_ci95_fraction (no precision rule), contact.hull_youngs_modulus_pa\n\
+         (a rigid hull).",
+        env!("CARGO_PKG_VERSION"),
+        loaded.origin
+    );
+    let text = used
+        .resolved(hull)
+        .to_toml(&header)
+        .with_context(|| format!("writing the scene as TOML for `{}`", path.display()))?;
+    std::fs::write(path, text).with_context(|| format!("writing `{}`", path.display()))
 }
 
 /// One speed's line of `summary.json`.

@@ -22,7 +22,7 @@ use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
 use super::run::{
     Shared, create_buffered, on_ctrl_c, print_table, scene_parts, write_frame, write_timeseries,
 };
-use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary};
+use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};
 
 /// Raised by Ctrl-C: the next request is answered with a stop and the outputs are written.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -152,6 +152,13 @@ pub fn run(args: Args) -> Result<()> {
     .write(&out)?;
     on_ctrl_c(&STOP, "writing the outputs and a checkpoint")?;
     let (hull, field, open) = scene_parts(&loaded, &[speed])?;
+    write_resolved_scene(
+        &out.join(scene::RESOLVED_SCENE_FILE),
+        &loaded,
+        &hull,
+        &[speed],
+        args.duration,
+    )?;
     let prepared = Prepared::new(s, &hull, &field)?;
     let shared = Shared {
         scene: s,

@@ -19,6 +19,7 @@ use packice::scene::{self, LoadedScene};
 use packice::study::{self, Knob, Study, StudyRun};
 
 use super::run::{create_buffered, on_ctrl_c, scene_parts};
+use super::run_folder::write_resolved_scene;
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -248,6 +249,14 @@ fn one_run(job: &Job, speed: Real, duration: Option<Real>) -> Result<StudyRun> {
         )
     };
     let (hull, field, _) = scene_parts(&job.loaded, &[speed]).with_context(context)?;
+    // The scene as this run uses it, beside its result (`<knob>=<value>_seed<K>.json`).
+    write_resolved_scene(
+        &job.path.with_extension(scene::RESOLVED_SCENE_FILE),
+        &job.loaded,
+        &hull,
+        &[speed],
+        duration,
+    )?;
     let prepared = Prepared::new(s, &hull, &field).with_context(context)?;
     let mut runner =
         SpeedRunner::new(s, &hull, &field, &prepared, speed, duration).with_context(context)?;

@@ -17,7 +17,7 @@ pub const SCENE_FORMAT_VERSION: u32 = 1;
 
 /// A whole scene: the tank, the water, the ship, the ice, the contact materials, the time
 /// control, the flow model and the outputs.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// Format version; must be [`SCENE_FORMAT_VERSION`].
@@ -56,7 +56,7 @@ pub struct Scene {
 
 /// The tank. Frame: x from the upstream end (0) towards the downstream end (`length_m`),
 /// y = 0 on the centreline (walls at +-`width_m`/2), z = 0 on the calm free surface.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tank {
     /// Length, m.
@@ -71,7 +71,7 @@ pub struct Tank {
 
 /// Water properties. The default is fresh water at 15 deg C (ITTC 7.5-02-01-03, 2011):
 /// density 999.10 kg/m^3, kinematic viscosity 1.1386e-6 m^2/s.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Water {
     /// Density, kg/m^3.
@@ -93,7 +93,7 @@ impl Default for Water {
 }
 
 /// The ship: its hull, where it starts, its speeds and which degrees of freedom move.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ship {
     /// The hull shape.
@@ -111,7 +111,7 @@ pub struct Ship {
 }
 
 /// The hull shape.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Hull {
     /// A parametric full-form hull from main particulars and form coefficients.
@@ -171,7 +171,7 @@ pub enum DofMode {
 
 /// Modes of the six degrees of freedom. The default is the resistance set-up of the paper:
 /// surge prescribed, heave and pitch free, the rest fixed.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DofModes {
     /// Translation along x.
@@ -202,7 +202,7 @@ impl Default for DofModes {
 }
 
 /// The pack ice: material, floe model, the field and its size classes.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ice {
     /// Floe thickness h, m.
@@ -232,7 +232,7 @@ pub struct Ice {
 
 /// Drag and damping of the water on a floe (see `fluid::floe_forces` for the model and the
 /// sources of the defaults).
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Hydrodynamics {
     /// Form drag coefficient of the submerged edges, C_d.
@@ -271,7 +271,7 @@ pub enum FloeModel {
 
 /// The generation area and its target concentration. The area is centred on the tank
 /// centreline and starts at `x_start_m`.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct IceField {
     /// Upstream edge of the area, m in the tank frame.
@@ -303,7 +303,7 @@ fn default_min_gap() -> NonNegative {
 }
 
 /// One floe size class: a rectangle `length_m` x `width_m` drawn with `probability`.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FloeClassSpec {
     /// Side along the floe's own x axis, m.
@@ -315,7 +315,7 @@ pub struct FloeClassSpec {
 }
 
 /// Contact law and materials per pair type.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Contact {
     /// Normal (and matching tangential) stiffness model.
@@ -339,7 +339,7 @@ fn default_hull_poisson() -> PoissonRatio {
 }
 
 /// The contact stiffness model.
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ContactModel {
     /// Hertz normal and Mindlin tangential stiffness from E, nu, R* and the overlap.
@@ -355,7 +355,7 @@ pub enum ContactModel {
 }
 
 /// Friction and restitution of one pair type.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PairMaterial {
     /// Coulomb friction coefficient C_fs.
@@ -370,7 +370,7 @@ pub struct PairMaterial {
 /// in the ice until the bow leaves it, or, with `target_ci95_fraction`, until the 95 %
 /// interval has narrowed to that fraction of the mean (looked at every 0.1 s of the window,
 /// once it spans `min_window_m`).
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Resistance {
     /// Stop a speed once the 95 % half-width of its ice resistance is at most this fraction
@@ -381,7 +381,7 @@ pub struct Resistance {
 }
 
 /// Time stepping.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Time {
     /// A fixed DEM step, s; absent means the computed stable step. A step above the stable
@@ -413,7 +413,7 @@ impl Default for Time {
 }
 
 /// The flow model that moves the water around the floes.
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Flow {
     /// Calm water, no current.
@@ -433,7 +433,7 @@ pub enum Flow {
 }
 
 /// The coupled mode's settings.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct OpenfoamFlow {
     /// ZeroMQ endpoint packice listens on.
@@ -530,7 +530,7 @@ fn default_record_after() -> NonNegative {
 }
 
 /// What is written besides the summary.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Output {
     /// Simulated seconds between VTK frames and top views.

@@ -11,6 +11,7 @@ mod builtin;
 mod config;
 mod error;
 mod locate;
+mod resolved;
 mod validate;
 
 pub use bounded::{
@@ -19,6 +20,7 @@ pub use bounded::{
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
 pub use config::*;
 pub use error::SceneError;
+pub use resolved::RESOLVED_SCENE_FILE;
 
 use std::path::{Path, PathBuf};
 
