@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+pub mod check;
 pub mod coupling;
 pub mod dem;
 pub mod error;

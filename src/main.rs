@@ -34,6 +34,10 @@ enum Command {
     /// the sphere spacing, the field length, the flow) at several values on the same fields,
     /// and write each value's error against the finest with its interval, and its wall time.
     Study(cli::study::Args),
+    /// A short stress of a scene before a long run: the ship sails from the ice edge at the
+    /// fastest speed; checks the field, the step and its limit, overlaps, NaN/Inf, runaway
+    /// floes, the energy balance and conservation, and prints pass or fail.
+    Check(cli::check::Args),
     /// Build (parametric) or check (STL) the scene's hull and write it as STL.
     Hull(cli::hull::HullArgs),
     /// Print the hull's hydrostatics at a draft and trim, and its floating equilibrium.
@@ -64,6 +68,7 @@ fn main() -> std::process::ExitCode {
         Command::Ensemble(args) => cli::ensemble::run(args),
         Command::Serve(args) => cli::serve::run(args),
         Command::Study(args) => cli::study::run(args),
+        Command::Check(args) => cli::check::run(args),
         Command::Hull(args) => cli::hull::run_hull(args),
         Command::Hydrostatics(args) => cli::hull::run_hydrostatics(args),
         Command::OpenWater(args) => cli::hull::run_open_water(args),

@@ -15,6 +15,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::math::Real;
+use crate::scene::set_key;
 use crate::stats::{self, MeanWithInterval};
 
 /// A setting `packice study` varies: a scene key and the values tried by default.
@@ -179,27 +180,6 @@ impl Knob {
             Finest::Named(name) => values.iter().position(|v| v == name).unwrap_or(0),
         })
     }
-}
-
-/// Sets the dotted `key` of the TOML document `source` to `value` (creating tables on the
-/// way), and returns the new document.
-pub fn set_key(source: &str, key: &str, value: toml::Value) -> Result<String, String> {
-    let mut doc: toml::Table = source
-        .parse()
-        .map_err(|e| format!("the scene is not valid TOML: {e}"))?;
-    let mut parts: Vec<&str> = key.split('.').collect();
-    let last = parts.pop().ok_or("an empty key")?;
-    let mut table = &mut doc;
-    for part in parts {
-        let entry = table
-            .entry(part.to_owned())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        table = entry
-            .as_table_mut()
-            .ok_or_else(|| format!("`{part}` in `{key}` is not a table in the scene"))?;
-    }
-    table.insert(last.to_owned(), value);
-    toml::to_string(&doc).map_err(|e| format!("writing the scene: {e}"))
 }
 
 /// One run of a study: a value on one field.
@@ -520,18 +500,6 @@ mod tests {
         let s = combine("x", Knob::Dt, 1.0, &values, 0, &runs);
         assert!(s.richardson.is_none());
         assert!(s.richardson_note.unwrap().contains("within their 95 %"));
-    }
-
-    #[test]
-    fn a_key_is_set_in_the_scene_text() {
-        let text = "name = \"a\"\n[time]\ndt_safety_factor = 0.2\n";
-        let out = set_key(text, "time.dt_safety_factor", toml::Value::Float(0.1)).unwrap();
-        let t: toml::Table = out.parse().unwrap();
-        assert_eq!(t["time"]["dt_safety_factor"].as_float(), Some(0.1));
-        let out = set_key(text, "ice.field.length_m", toml::Value::Float(9.0)).unwrap();
-        let t: toml::Table = out.parse().unwrap();
-        assert_eq!(t["ice"]["field"]["length_m"].as_float(), Some(9.0));
-        assert!(set_key(text, "name.x", toml::Value::Float(1.0)).is_err());
     }
 
     #[test]

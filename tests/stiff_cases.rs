@@ -295,3 +295,50 @@ fn compact_to_85_percent(scene: &str) {
         sim.dt
     );
 }
+
+/// Two floes 0.1 m x 0.1 m x h at rest, placed overlapping by 30 % of h side to side (a
+/// field that a user built by hand, or a generator gone wrong): the contact pushes them apart
+/// once, without a blow-up. The kinetic energy they fly apart with is at most the elastic
+/// energy the overlap stored, (8/15) E* sqrt(R*) d^(5/2) per pair of touching spheres (R* = h/4,
+/// the rounded plates' rims as the composite's spheres) for the ceil((b - h) / h) + 1 = 5 pairs
+/// along the side, and, with a restitution of 0.5, far less; the floes end apart.
+#[test]
+fn floes_generated_overlapping_are_pushed_apart_without_a_blowup() {
+    for (scene, model, safety) in shipped_steps() {
+        let (e, nu, h) = (2e8, 0.3, 0.02);
+        let side = 0.1;
+        let d0 = 0.3 * h;
+        let size = Vector3::new(side, side, h);
+        let mut b = FloeSimBuilder::new().model(model);
+        for x in [-0.5 * (side - d0), 0.5 * (side - d0)] {
+            b.floe(
+                Vector3::new(x, 0.0, 0.0),
+                Rotation::identity(),
+                Vector3::zeros(),
+                Vector3::zeros(),
+                size,
+                917.0,
+            );
+        }
+        let mut sim = b.build(interactions(e, vec![]), Vector3::zeros(), None, 0.002, 1e-6);
+        let overlap = run_stably(&mut sim, e, 1.0, 0.02, safety);
+        let e_star = e / (2.0 * (1.0 - nu * nu));
+        let stored = 5.0 * (8.0 / 15.0) * e_star * (0.25 * h).sqrt() * d0.powf(2.5);
+        let ke = sim.kinetic_energy();
+        let gap = (sim.bodies.x[1].x - sim.bodies.x[0].x) - side;
+        println!(
+            "{scene}: released {ke:.3e} J of at most {stored:.3e} J; overlap {:.2} h at most; gap {gap:.2e} m",
+            overlap / h
+        );
+        assert!(ke > 0.0 && ke <= stored, "{scene}: {ke} J from {stored} J");
+        assert!(
+            overlap <= d0 * (1.0 + 1e-9),
+            "{scene}: the overlap grew to {overlap} m"
+        );
+        assert!(gap > 0.0, "{scene}: still overlapping by {} m", -gap);
+        assert!(
+            sim.bodies.v[1].x > 0.0 && sim.bodies.v[0].x < 0.0,
+            "{scene}: apart"
+        );
+    }
+}

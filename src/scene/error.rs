@@ -23,6 +23,14 @@ pub enum SceneError {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A `--set KEY=VALUE` could not be applied.
+    #[error("{origin}: {message}")]
+    Override {
+        /// Where the scene came from.
+        origin: String,
+        /// What was wrong.
+        message: String,
+    },
     /// The text is not a valid scene.
     #[error(
         "{origin}, line {line}, column {column}{}: {message}\n{line:>5} | {excerpt}",

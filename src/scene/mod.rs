@@ -11,6 +11,7 @@ mod builtin;
 mod config;
 mod error;
 mod locate;
+pub mod overrides;
 mod resolved;
 mod validate;
 
@@ -20,6 +21,7 @@ pub use bounded::{
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
 pub use config::*;
 pub use error::SceneError;
+pub use overrides::set_key;
 pub use resolved::RESOLVED_SCENE_FILE;
 
 use std::path::{Path, PathBuf};
@@ -88,6 +90,21 @@ pub fn load(name_or_path: &str) -> Result<LoadedScene, SceneError> {
         name: name_or_path.to_owned(),
         builtins: BUILTIN_SCENES.iter().map(|b| b.name).collect(),
     })
+}
+
+/// Loads a scene as [`load`] does, with the `KEY=VALUE` assignments applied to its text first
+/// (see [`overrides`]); the scene is then checked as a whole, as any scene is.
+pub fn load_with(name_or_path: &str, assignments: &[String]) -> Result<LoadedScene, SceneError> {
+    let loaded = load(name_or_path)?;
+    if assignments.is_empty() {
+        return Ok(loaded);
+    }
+    let text =
+        overrides::apply(&loaded.source, assignments).map_err(|message| SceneError::Override {
+            origin: loaded.origin.to_string(),
+            message,
+        })?;
+    parse(&text, loaded.origin)
 }
 
 /// Reads and validates a scene from TOML text.

@@ -1,0 +1,107 @@
+//! Changes to a scene's text before it is read: `--set KEY=VALUE` on the command line, and the
+//! variants of `packice study`. Working on the TOML text keeps every check of the scene reader
+//! (types, ranges, unknown keys, the rules across keys) for the changed scene too.
+
+/// Sets the dotted `key` of the TOML document `source` to `value` (creating tables on the
+/// way), and returns the new document.
+pub fn set_key(source: &str, key: &str, value: toml::Value) -> Result<String, String> {
+    let mut doc: toml::Table = source
+        .parse()
+        .map_err(|e| format!("the scene is not valid TOML: {e}"))?;
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts.pop().ok_or("an empty key")?;
+    if last.is_empty() || parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("`{key}` is not a dotted key"));
+    }
+    let mut table = &mut doc;
+    for part in parts {
+        let entry = table
+            .entry(part.to_owned())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        table = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("`{part}` in `{key}` is not a table in the scene"))?;
+    }
+    table.insert(last.to_owned(), value);
+    toml::to_string(&doc).map_err(|e| format!("writing the scene: {e}"))
+}
+
+/// Splits `KEY=VALUE` and reads VALUE as a TOML value (`9e9`, `true`, `[1.0, 2.0]`,
+/// `{ type = "linear", ... }`), or as a string when it is not one (`composite`).
+pub fn parse_assignment(text: &str) -> Result<(String, toml::Value), String> {
+    let (key, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("`{text}` is not KEY=VALUE (e.g. ice.thickness_m=0.01)"))?;
+    let (key, value) = (key.trim(), value.trim());
+    if key.is_empty() {
+        return Err(format!("`{text}` has no key before `=`"));
+    }
+    let parsed = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"));
+    Ok((
+        key.to_owned(),
+        parsed.unwrap_or_else(|| toml::Value::String(value.to_owned())),
+    ))
+}
+
+/// Applies every `KEY=VALUE` of `assignments` to `source` in order.
+pub fn apply(source: &str, assignments: &[String]) -> Result<String, String> {
+    let mut text = source.to_owned();
+    for a in assignments {
+        let (key, value) = parse_assignment(a)?;
+        text = set_key(&text, &key, value).map_err(|e| format!("--set {a}: {e}"))?;
+    }
+    Ok(text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_key_is_set_in_the_scene_text() {
+        let text = "[time]\ndt_safety_factor = 0.2\n[ice.field]\nlength_m = 6.0\n";
+        let out = set_key(text, "time.dt_safety_factor", toml::Value::Float(0.1)).unwrap();
+        let t: toml::Table = out.parse().unwrap();
+        assert_eq!(t["time"]["dt_safety_factor"].as_float(), Some(0.1));
+        let out = set_key(text, "ice.field.length_m", toml::Value::Float(9.0)).unwrap();
+        let t: toml::Table = out.parse().unwrap();
+        assert_eq!(t["ice"]["field"]["length_m"].as_float(), Some(9.0));
+        assert!(set_key(text, "time.dt_safety_factor.x", toml::Value::Float(1.0)).is_err());
+        assert!(set_key(text, "time..x", toml::Value::Float(1.0)).is_err());
+    }
+
+    #[test]
+    fn values_are_read_as_toml_or_else_as_strings() {
+        let (k, v) = parse_assignment("ice.youngs_modulus_pa=9e9").unwrap();
+        assert_eq!(
+            (k.as_str(), v.as_float()),
+            ("ice.youngs_modulus_pa", Some(9e9))
+        );
+        let (_, v) = parse_assignment("ship.speeds_mps = [3.0]").unwrap();
+        assert_eq!(v.as_array().map(|a| a.len()), Some(1));
+        let (_, v) = parse_assignment("ice.floe_model=composite").unwrap();
+        assert_eq!(v.as_str(), Some("composite"));
+        let (_, v) = parse_assignment("time.coasting=false").unwrap();
+        assert_eq!(v.as_bool(), Some(false));
+        assert!(parse_assignment("ice.thickness_m").is_err());
+        assert!(parse_assignment("=3").is_err());
+    }
+
+    #[test]
+    fn assignments_apply_in_order() {
+        let text = "[ice]\nthickness_m = 0.02\n";
+        let out = apply(
+            text,
+            &[
+                "ice.thickness_m=0.01".into(),
+                "ice.thickness_m=0.005".into(),
+            ],
+        )
+        .unwrap();
+        let t: toml::Table = out.parse().unwrap();
+        assert_eq!(t["ice"]["thickness_m"].as_float(), Some(0.005));
+    }
+}
