@@ -254,18 +254,27 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
     };
 
     // The field.
-    let field = match ice_field::generate(&FieldSpec::from_scene(&scene), scene.seed) {
+    let spec = FieldSpec::from_scene(&scene);
+    let field = match ice_field::generate(&spec, scene.seed) {
         Ok(field) => field,
         Err(short) => {
+            let met = densest_met(&spec, scene.seed, short.reached);
             report.rows.push(CheckRow {
                 check: "ice field",
-                value: format!("C reached {:.4}", short.reached),
+                value: format!("C reached {:.4}, short of floes", short.reached),
                 limit: format!("C = {:.4} asked", short.target),
                 verdict: Verdict::Refused,
-                note: format!(
-                    "set ice.field.concentration <= {:.4}, or smaller floes: {short}",
-                    short.reached
-                ),
+                note: match met {
+                    Some(c) => format!(
+                        "every count is met at C = {c:.2} (tried downwards in steps of 0.01): set \
+                         ice.field.concentration <= {c:.2}, or use smaller floes"
+                    ),
+                    None => format!(
+                        "no count plan within 0.1 below {:.4} is met: use smaller floes or a \
+                         larger field",
+                        short.reached
+                    ),
+                },
             });
             return finish(report);
         }
@@ -514,6 +523,21 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
         });
     }
     finish(report)
+}
+
+/// The highest concentration, in steps of 0.01 below `reached`, at which the generator meets
+/// every count of `spec`'s classes with `seed` (a field short of floes at one target may be
+/// whole at a lower one, but not always at `reached` itself: its count plan differs).
+fn densest_met(spec: &FieldSpec, seed: u64, reached: Real) -> Option<Real> {
+    let top = (reached * 100.0).floor() as i64;
+    (top.saturating_sub(10).max(1)..=top).rev().find_map(|k| {
+        let c = k as Real / 100.0;
+        let trial = FieldSpec {
+            concentration: c,
+            ..spec.clone()
+        };
+        ice_field::generate(&trial, seed).ok().map(|_| c)
+    })
 }
 
 /// What the overlap row says beside its figure: past the limit, the Young's modulus and the

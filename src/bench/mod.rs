@@ -1,7 +1,9 @@
 //! The peer DEM benchmark (`../shared/bench/` of the project): LAMMPS/LIGGGHTS granular data
-//! files, and the scene they describe run on packice's engine.
+//! files, and the scene they describe run on packice's engine; and the benchmarks of packice's
+//! own work: the floe field, a run's stretch in the ice ([`in_ice`]), the coupling's exchange.
 
 pub mod exchange;
+pub mod in_ice;
 pub mod lammps_data;
 
 use serde::Serialize;

@@ -19,8 +19,30 @@ pub enum FloeModelArg {
 #[derive(clap::Args)]
 pub struct Args {
     /// LAMMPS/LIGGGHTS granular data file (written by `scripts/bench/gen_scene.py`).
-    #[arg(long, conflicts_with_all = ["floes", "exchange"], required_unless_present_any = ["floes", "exchange"])]
+    #[arg(long, conflicts_with_all = ["floes", "exchange", "in_ice"], required_unless_present_any = ["floes", "exchange", "in_ice"])]
     data: Option<PathBuf>,
+    /// Instead: a resistance run's stretch in the ice. The scene's speed `--speed` resumes
+    /// from its state with the bow `--bow-in-ice` metres into the ice (made once by sailing
+    /// there, then kept in `--cache`) and steps `--for` simulated seconds, as the run does.
+    #[arg(long, value_name = "SCENE", conflicts_with_all = ["floes", "exchange"])]
+    in_ice: Option<String>,
+    /// Ship speed for --in-ice, m/s [default: the scene's fastest].
+    #[arg(long, requires = "in_ice")]
+    speed: Option<f64>,
+    /// How far the bow is into the ice when the timing starts, m (--in-ice).
+    #[arg(long, default_value_t = 10.0, requires = "in_ice")]
+    bow_in_ice: f64,
+    /// Simulated seconds timed (--in-ice).
+    #[arg(
+        long = "for",
+        value_name = "SECONDS",
+        default_value_t = 0.2,
+        requires = "in_ice"
+    )]
+    for_s: f64,
+    /// Folder of the cached states (--in-ice); not committed: a `paper-c60` state is tens of MB.
+    #[arg(long, default_value = "bench-cache", requires = "in_ice")]
+    cache: PathBuf,
     /// Instead: the coupling's exchange on loopback, with this many sample points a CFD
     /// step (`coupling/PROTOCOL.md`): request and reply, encoding included.
     #[arg(long, value_name = "POINTS", conflicts_with = "floes")]
@@ -67,6 +89,9 @@ pub fn run(args: Args) -> Result<()> {
             );
         }
         return Ok(());
+    }
+    if let Some(scene) = &args.in_ice {
+        return in_ice(&args, scene, &pool);
     }
     if let Some(scene) = &args.floes {
         let mut loaded = packice::scene::load(scene)?;
@@ -134,6 +159,108 @@ pub fn run(args: Args) -> Result<()> {
         report.rotational_ke_j,
         report.mean_z_m,
         report.sphere_sphere_contacts
+    );
+    Ok(())
+}
+
+/// `packice bench --in-ice SCENE`.
+fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
+    use packice::bench::in_ice;
+    let loaded = packice::scene::load(scene)?;
+    let s = &loaded.scene;
+    let ship = s
+        .ship
+        .as_ref()
+        .with_context(|| format!("{} has no [ship]", loaded.origin))?;
+    let speed = args
+        .speed
+        .unwrap_or_else(|| ship.speeds_mps.iter().map(|u| u.get()).fold(0.0, f64::max));
+    anyhow::ensure!(
+        speed > 0.0 && speed.is_finite(),
+        "--speed must be a positive speed"
+    );
+    anyhow::ensure!(
+        args.for_s > 0.0 && args.for_s.is_finite(),
+        "--for must be a positive number of seconds"
+    );
+    let (hull, field, _) = super::run::scene_parts(&loaded, &[speed])?;
+    let prepared = packice::run::speed::Prepared::new(s, &hull, &field)?;
+    let r = pool.install(|| -> Result<_> {
+        eprintln!(
+            "{}: the state at {speed} m/s with the bow {} m into the ice (from {} if cached)",
+            s.name,
+            args.bow_in_ice,
+            args.cache.display()
+        );
+        let (runner, origin) = in_ice::state(
+            s,
+            &loaded.source,
+            &hull,
+            &field,
+            &prepared,
+            speed,
+            args.bow_in_ice,
+            &args.cache,
+        )?;
+        if let Some(why) = &origin.unusable_cache {
+            eprintln!("  note: the cached state {why}: made again");
+        }
+        if let Some(made) = origin.made_s {
+            eprintln!("  made in {made:.0} s and cached");
+        }
+        Ok(in_ice::measure(
+            runner,
+            args.for_s,
+            s,
+            args.bow_in_ice,
+            origin.made_s,
+        )?)
+    })?;
+    if args.json {
+        println!("{}", serde_json::to_string(&r)?);
+        return Ok(());
+    }
+    let st = &r.stage_seconds;
+    let share = |x: f64| 100.0 * x / r.wall_s;
+    println!(
+        "{} (seed {}, {} floes) at {} m/s, bow {} m into the ice (t = {:.3} s): {:.3} s simulated \
+         in {} steps of {:.3e} s on {} thread(s)",
+        r.scene,
+        r.seed,
+        r.floes,
+        r.speed_mps,
+        r.bow_in_ice_m,
+        r.start_s,
+        r.simulated_s,
+        r.steps,
+        r.dt_s,
+        r.threads
+    );
+    println!(
+        "  {:.3} s wall: {:.5} simulated s per wall s, {:.3e} awake floe-steps/s ({:.0} % coasting)",
+        r.wall_s,
+        r.simulated_per_wall,
+        r.awake_floe_steps_per_s,
+        100.0 * r.coasting_floe_steps as f64 / r.awake_floe_steps.max(1) as f64
+    );
+    println!(
+        "  floes awake: {:.0} on average, {} at the end; mean ice resistance {:.2} N",
+        r.floes_awake_mean, r.floes_awake_end, r.mean_ice_resistance_n
+    );
+    println!(
+        "  stages: broad phase {:.3} s ({:.0} %, {} builds), forces {:.3} s ({:.0} %), integrate {:.3} s ({:.0} %), checks {:.3} s ({:.0} %), sleep {:.3} s ({:.0} %); the rest {:.0} %",
+        st.broad_phase,
+        share(st.broad_phase),
+        r.neighbour_builds,
+        st.forces,
+        share(st.forces),
+        st.integrate,
+        share(st.integrate),
+        st.checks,
+        share(st.checks),
+        st.sleep,
+        share(st.sleep),
+        100.0 - share(st.total())
     );
     Ok(())
 }
