@@ -2,7 +2,7 @@
 """The stiff and extreme table of docs/stiff-cases.md: runs `packice check` on each row's
 scene and prints the Markdown table from the checks' JSON reports.
 
-    python3 scripts/stiff_table.py [--packice target/release/packice] [--duration 1.0]
+    python3 scripts/stiff_table.py [--packice target/release/packice] [--duration 1.0] [--only TEXT]
 
 About 10 minutes on two cores. The rows are the ones tests/check_scene.rs runs for 0.3 s.
 """
@@ -79,12 +79,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--packice", default="target/release/packice")
     ap.add_argument("--duration", type=float, default=1.0)
+    ap.add_argument("--only", metavar="TEXT", help="only the rows whose case contains TEXT")
     args = ap.parse_args()
     print("| case | command | dt / limit, s | overlap floe-floe / hull, % of h | fastest floe / U "
           "| energy residual (bound), % | verdict | why | wall, s |")
     print("|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for k, (case, scene, sets, extra) in enumerate(ROWS):
+            if args.only and args.only not in case:
+                continue
             path = Path(tmp) / f"{k}.json"
             done = subprocess.run(command(scene, sets, extra, args.duration, path, args.packice),
                                   capture_output=True, text=True)
