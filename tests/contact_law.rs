@@ -147,12 +147,7 @@ fn restitution_holds_at_the_automatic_step() {
     let m = RHO * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
     for (model, v) in [(StiffnessModel::HertzMindlin, 2.0), (linear(), 1.0)] {
         let p = pair(model, 0.5, 0.0);
-        let contact = match model {
-            StiffnessModel::HertzMindlin => hertz_contact_time(0.5 * m, 0.5 * R, p.y_star, v),
-            StiffnessModel::Linear { normal_n_per_m, .. } => {
-                linear_contact_time(0.5 * m, normal_n_per_m)
-            }
-        };
+        let contact = p.contact_time(0.5 * m, 0.5 * R, v);
         let dt = StepLimits::new(Real::INFINITY, contact).automatic(0.2);
         assert!((dt - contact / 50.0).abs() < 1e-18);
         let (e, _) = head_on(p, v, dt);

@@ -26,6 +26,7 @@
 //! The law reads only a [`ContactGeometry`] and the relative velocity at the contact, and
 //! writes a [`ContactForce`]; shapes never enter it.
 
+use super::timestep::{hertz_contact_time, linear_contact_time};
 use crate::math::{Real, Vector3};
 
 /// Elastic constants of one material.
@@ -89,15 +90,7 @@ fn impact_restitution(pair: &MaterialPair, beta: Real) -> Real {
     let mut p = *pair;
     p.beta_n = beta;
     let (r_star, m_star, v0) = (0.01, 1e-3, 1.0);
-    let contact = match p.model {
-        StiffnessModel::HertzMindlin => {
-            2.868 * (m_star * m_star / (r_star * p.y_star * p.y_star * v0)).powf(0.2)
-        }
-        StiffnessModel::Linear { normal_n_per_m, .. } => {
-            std::f64::consts::PI * (m_star / normal_n_per_m).sqrt()
-        }
-    };
-    let h = contact / 4000.0;
+    let h = p.contact_time(m_star, r_star, v0) / 4000.0;
     // State: overlap d and its rate u (> 0 approaching).
     let force = |d: Real, u: Real| -> Real {
         if d <= 0.0 {
@@ -141,6 +134,22 @@ fn calibrated_beta(pair: &MaterialPair, e: Real) -> Real {
     0.5 * (lo + hi)
 }
 
+/// The effective mass m* = m_i m_j / (m_i + m_j) of two bodies of masses `mi` and `mj`, kg.
+#[inline]
+pub fn pair_mass(mi: Real, mj: Real) -> Real {
+    mi * mj / (mi + mj)
+}
+
+/// The share of the effective mass `m_star` each of `contacts` contacts between the same two
+/// bodies (or a body and a wall or the hull) damps with: m*/N. N contacts of one pair act in
+/// parallel; with m*/N each, together they have the damping ratio, hence the restitution, of
+/// one contact (a floe meeting another face-on with 5 sphere pairs would otherwise rebound
+/// with 0.26 instead of 0.5).
+#[inline]
+pub fn mass_share(m_star: Real, contacts: usize) -> Real {
+    m_star / contacts as Real
+}
+
 /// sqrt(5/6): the Hertz damping factor of Tsuji et al. (1992).
 const SQRT_5_6: Real = 0.912_870_929_175_276_9;
 
@@ -172,6 +181,20 @@ impl MaterialPair {
             pair.beta_n = calibrated_beta(&pair, normal_restitution);
         }
         pair
+    }
+
+    /// Duration of a head-on impact at `speed_mps` of effective mass `m_star` (kg) and radius
+    /// `r_star` (m) under this law's stiffness model, s (see [`hertz_contact_time`] and
+    /// [`linear_contact_time`]).
+    pub fn contact_time(&self, m_star: Real, r_star: Real, speed_mps: Real) -> Real {
+        match self.model {
+            StiffnessModel::HertzMindlin => {
+                hertz_contact_time(m_star, r_star, self.y_star, speed_mps)
+            }
+            StiffnessModel::Linear { normal_n_per_m, .. } => {
+                linear_contact_time(m_star, normal_n_per_m)
+            }
+        }
     }
 
     /// Restitution of a head-on impact under this law (computed, for reports and tests).

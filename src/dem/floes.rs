@@ -19,7 +19,7 @@ use rayon::prelude::*;
 
 use super::bodies::{BodySet, box_inertia, drift, free_rotation, kick};
 use super::coasting::{CoastFloe, choose_coasting};
-use super::contact_law::{ContactGeometry, MaterialPair, StiffnessModel, contact_force};
+use super::contact_law::{ContactGeometry, MaterialPair, contact_force, mass_share, pair_mass};
 use super::counters::{Stage, StageSeconds};
 use super::energy::{
     EnergySnapshot, EnergyTally, ExternalParts, StageRates, body_kinetic_energy, kick_power,
@@ -34,9 +34,7 @@ use super::spheres::{
     ClumpContacts, ContactShares, ForceOptions, ForceStats, SleepMask, SphereInteractions,
     SphereSet, compute_forces, walls_within, walls_within_reach,
 };
-use super::timestep::{
-    StepLimits, floe_contact_mass, hertz_contact_time, linear_contact_time, rayleigh_time,
-};
+use super::timestep::{StepLimits, floe_contact_mass, rayleigh_time};
 use super::walls::MAX_WALLS;
 use crate::math::{Real, Rotation, Vector3};
 
@@ -617,6 +615,14 @@ impl FloeSim {
         true
     }
 
+    /// Whether the step count is at a coupling boundary: the external forces are evaluated
+    /// afresh every [`Self::external_every`] steps (held in between), and what changes with
+    /// them (the hull's near spheres, the flow's and the hull's wake-ups, the coasting set) is
+    /// looked at then.
+    fn at_coupling_step(&self) -> bool {
+        self.steps.is_multiple_of(self.external_every.max(1))
+    }
+
     /// Number of floes awake.
     pub fn awake_count(&self) -> usize {
         self.awake_n
@@ -1011,7 +1017,7 @@ impl FloeSim {
         let bodies = &self.bodies;
         // The external forces are evaluated every `external_every` steps (and for floes just
         // woken), and held in between.
-        let evaluate = self.steps.is_multiple_of(self.external_every.max(1));
+        let evaluate = self.at_coupling_step();
         let held = &self.held;
         let stale = &self.held_stale;
         let coasting = &self.coasting;
@@ -1206,7 +1212,7 @@ impl FloeSim {
         let hull = self.hull.as_ref()?;
         let b = &self.bodies;
         let every = self.external_every.max(1);
-        if self.steps.is_multiple_of(every) || self.hull_near.is_none() {
+        if self.at_coupling_step() || self.hull_near.is_none() {
             let fastest = self
                 .active_list
                 .iter()
@@ -1386,14 +1392,12 @@ impl FloeSim {
                         let arm_i = c.point - xi;
                         let arm_j = c.point - b.x[j];
                         let v_rel = (vi + wi.cross(&arm_i)) - (b.v[j] + b.w[j].cross(&arm_j));
-                        // NOTE: n contacts of one pair act in parallel; each damps with a
-                        // share m*/n of the effective mass so that together they give the
-                        // damping ratio, hence the restitution, of a single contact.
+                        // The n contacts of one pair act in parallel: m*/n each.
                         let g = ContactGeometry {
                             normal: c.normal,
                             overlap: c.overlap,
                             r_star: c.r_star,
-                            m_star: mi * mj / (mi + mj) / n as Real,
+                            m_star: mass_share(pair_mass(mi, mj), n),
                         };
                         let mut h = slot.get(c.id);
                         let cf = contact_force(&inter.sphere_sphere, &g, v_rel, &mut h, dt);
@@ -1429,7 +1433,7 @@ impl FloeSim {
                             normal: wall.normal,
                             overlap: r - dist,
                             r_star: r,
-                            m_star: mi / touching as Real,
+                            m_star: mass_share(mi, touching),
                         };
                         let cf = contact_force(&inter.sphere_wall, &g, v_rel, h, dt);
                         force += cf.force;
@@ -1517,7 +1521,7 @@ impl FloeSim {
         }
         if self.coast_margin_m.is_some() {
             self.coasting_body_steps += self.coasting_n as u64;
-            if self.steps.is_multiple_of(self.external_every.max(1)) {
+            if self.at_coupling_step() {
                 seconds.time(Stage::Sleep, || self.choose_coasting());
             }
         }
@@ -1564,7 +1568,7 @@ impl FloeSim {
         }
         // The flow and the hull's approach wake floes; both change slowly, so they are looked
         // at when the external forces are evaluated.
-        if self.steps.is_multiple_of(self.external_every.max(1)) {
+        if self.at_coupling_step() {
             let b = &self.bodies;
             let hull = self.hull.as_ref();
             let disturbed: Vec<usize> = (0..b.len())
@@ -1689,12 +1693,8 @@ impl FloeSim {
             rayleigh = rayleigh.min(rayleigh_time(0.5 * s.z, rho, youngs_pa, poisson));
         }
         let v = impact_speed_mps.max(1e-3);
-        let duration = |pair: &MaterialPair, m_star: Real, r_star: Real| match pair.model {
-            StiffnessModel::HertzMindlin => hertz_contact_time(m_star, r_star, pair.y_star, v),
-            StiffnessModel::Linear { normal_n_per_m, .. } => {
-                linear_contact_time(m_star, normal_n_per_m)
-            }
-        };
+        let duration =
+            |pair: &MaterialPair, m_star: Real, r_star: Real| pair.contact_time(m_star, r_star, v);
         let mut contact = duration(
             &self.interactions.sphere_sphere,
             0.5 * lightest,

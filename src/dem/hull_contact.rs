@@ -9,7 +9,9 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use rayon::prelude::*;
 
-use super::contact_law::{ContactEnergy, ContactGeometry, MaterialPair, contact_force};
+use super::contact_law::{
+    ContactEnergy, ContactGeometry, MaterialPair, contact_force, mass_share,
+};
 use super::spheres::SphereSet;
 use crate::hull::{HullError, HullMesh};
 use crate::math::{Point3, Pose, Real, Vector3};
@@ -188,7 +190,7 @@ pub fn add_mesh_forces(
             normal,
             overlap,
             r_star: radius[k],
-            m_star: s.mass[k] / n as Real,
+            m_star: mass_share(s.mass[k], n.into()),
         };
         let cf = contact_force(&collider.pair, &g, v_rel, &mut history[k], dt);
         touched.push(SphereLoad {

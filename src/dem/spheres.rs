@@ -12,7 +12,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use super::contact_law::{ContactEnergy, ContactGeometry, MaterialPair, contact_force};
+use super::contact_law::{
+    ContactEnergy, ContactGeometry, MaterialPair, contact_force, mass_share, pair_mass,
+};
 use super::neighbours::NeighbourList;
 use super::slices::disjoint_mut;
 use super::walls::{MAX_WALLS, Wall};
@@ -131,10 +133,8 @@ pub struct ForceOptions<'a> {
 /// touch each wall: per clump, its touching neighbours `(clump, count)` and its wall counts.
 pub type ClumpContacts = (Vec<(u32, u16)>, [u16; MAX_WALLS]);
 
-/// How many contacts two rigid clumps share and how many spheres of a clump touch each wall.
-/// N contacts of one body pair act in parallel: each damps with m*/N so that together they
-/// have the damping ratio, hence the restitution, of one contact (otherwise a floe meeting
-/// another face-on with 5 sphere pairs rebounds with 0.26 instead of 0.5). Only the entries
+/// How many contacts two rigid clumps share and how many spheres of a clump touch each wall:
+/// each of the N contacts damps with m*/N (see [`mass_share`]). Only the entries
 /// of the clumps computed in the step are read.
 #[derive(Clone, Copy, Debug)]
 pub struct ContactShares<'a> {
@@ -284,7 +284,7 @@ pub fn compute_forces(
                         normal,
                         overlap,
                         r_star: ri * radius[j] / reach,
-                        m_star: mi * mj / (mi + mj) / shares.map_or(1.0, |c| c.pair(i, j) as Real),
+                        m_star: mass_share(pair_mass(mi, mj), shares.map_or(1, |c| c.pair(i, j).into())),
                     };
                     let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
@@ -328,7 +328,7 @@ pub fn compute_forces(
                         normal,
                         overlap,
                         r_star: ri,
-                        m_star: mi / shares.map_or(1.0, |c| c.wall(i, k_wall) as Real),
+                        m_star: mass_share(mi, shares.map_or(1, |c| c.wall(i, k_wall).into())),
                     };
                     let c = contact_force(&inter.sphere_wall, &g, v_rel, history, dt);
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
