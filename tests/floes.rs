@@ -262,7 +262,11 @@ fn plough(sleeping: bool) -> (Vec<Vector3>, Vector3, u64) {
         sim.step().unwrap();
         mean_force += sim.hull_forces.force / n as Real;
     }
-    (sim.bodies.x.clone(), mean_force, sim.awake_body_steps)
+    (
+        sim.bodies.x.clone(),
+        mean_force,
+        sim.activity.awake_body_steps,
+    )
 }
 
 #[test]

@@ -19,7 +19,7 @@ use crate::math::{Real, Rotation, Vector3};
 const CHUNK: usize = 256;
 
 /// Rigid bodies as a struct of arrays.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct BodySet {
     /// Centre of mass, m.
     pub x: Vec<Vector3>,
@@ -32,8 +32,10 @@ pub struct BodySet {
     /// Angular velocity in the world frame (derived from L and the pose), rad/s.
     pub w: Vec<Vector3>,
     /// Mass, kg.
+    #[serde(skip)]
     pub mass: Vec<Real>,
     /// Principal moments of inertia about the body axes, kg m^2.
+    #[serde(skip)]
     pub inertia: Vec<Vector3>,
     /// Force of the last force stage, N.
     pub f: Vec<Vector3>,

@@ -9,9 +9,7 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use rayon::prelude::*;
 
-use super::contact_law::{
-    ContactEnergy, ContactGeometry, MaterialPair, contact_force, mass_share,
-};
+use super::contact_law::{ContactEnergy, ContactGeometry, MaterialPair, contact_force, mass_share};
 use super::spheres::SphereSet;
 use crate::hull::{HullError, HullMesh};
 use crate::math::{Point3, Pose, Real, Vector3};

@@ -23,8 +23,8 @@ use crate::math::{Real, Vector3};
 /// Spheres handled per parallel task.
 const CHUNK: usize = 512;
 
-/// The spheres' state.
-#[derive(Clone, Debug, Default)]
+/// The spheres' state (serialized without the radii, which do not change).
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
 pub struct SphereSet {
     /// Centre, m.
     pub x: Vec<Vector3>,
@@ -37,6 +37,7 @@ pub struct SphereSet {
     /// Torque of the last force stage, N m.
     pub t: Vec<Vector3>,
     /// Radius, m.
+    #[serde(skip)]
     pub radius: Vec<Real>,
     /// Mass, kg.
     pub mass: Vec<Real>,
@@ -172,6 +173,17 @@ pub struct SleepMask {
     pub any_woken: AtomicBool,
 }
 
+impl Clone for SleepMask {
+    fn clone(&self) -> Self {
+        let flag = |f: &AtomicBool| AtomicBool::new(f.load(Ordering::Relaxed));
+        SleepMask {
+            active: self.active.clone(),
+            woken: self.woken.iter().map(flag).collect(),
+            any_woken: flag(&self.any_woken),
+        }
+    }
+}
+
 /// Counts from one force stage.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ForceStats {
@@ -284,7 +296,10 @@ pub fn compute_forces(
                         normal,
                         overlap,
                         r_star: ri * radius[j] / reach,
-                        m_star: mass_share(pair_mass(mi, mj), shares.map_or(1, |c| c.pair(i, j).into())),
+                        m_star: mass_share(
+                            pair_mass(mi, mj),
+                            shares.map_or(1, |c| c.pair(i, j).into()),
+                        ),
                     };
                     let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);

@@ -94,7 +94,7 @@ impl<F: FlowField> FloeFluidForces<F> {
             coefficients,
             sizes: sim.size.clone(),
             columns: (0..sim.bodies.len())
-                .map(|k| sim.sphere_offset[sim.body_spheres[k]..sim.body_spheres[k + 1]].to_vec())
+                .map(|k| sim.spheres.sphere_offset[sim.spheres.of(k)].to_vec())
                 .collect(),
         }
     }

@@ -196,10 +196,24 @@ pub struct Progress {
     pub energy_start: Option<EnergySnapshot>,
 }
 
+/// The format of the floe state in a checkpoint, raised whenever it changes: 2 since the
+/// state is derived from the floe engine's stores (format 1, unnumbered, cannot be resumed).
+pub const CHECKPOINT_FORMAT: u32 = 2;
+
+/// What a checkpoint records as its writer: the packice version and the checkpoint format
+/// (a restart needs both the same).
+fn checkpoint_writer() -> String {
+    format!(
+        "{} (checkpoint format {CHECKPOINT_FORMAT})",
+        env!("CARGO_PKG_VERSION")
+    )
+}
+
 /// A speed's state at a coupling boundary, for a restart.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SpeedCheckpoint {
-    /// The packice that wrote it (a restart needs the same).
+    /// The packice that wrote it and the checkpoint format (a restart needs the same; see
+    /// [`CHECKPOINT_FORMAT`]).
     pub packice_version: String,
     /// Ship speed, m/s.
     pub speed_mps: Real,
@@ -239,10 +253,22 @@ impl SpeedCheckpoint {
     pub fn read(path: &std::path::Path) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
         postcard::from_bytes(&bytes).map_err(|e| {
-            Error::Setup(format!(
-                "`{}` is not a packice checkpoint: {e}",
-                path.display()
-            ))
+            // A checkpoint of another packice or format: its writer, the first field, says.
+            let writer = postcard::take_from_bytes::<String>(&bytes)
+                .ok()
+                .map(|(w, _)| w)
+                .filter(|w| w.len() < 64 && w.starts_with(|c: char| c.is_ascii_digit()));
+            match writer {
+                Some(w) if w != checkpoint_writer() => Error::Setup(format!(
+                    "`{}` was written by packice {w}, this is {}: it cannot be resumed",
+                    path.display(),
+                    checkpoint_writer()
+                )),
+                _ => Error::Setup(format!(
+                    "`{}` is not a packice checkpoint: {e}",
+                    path.display()
+                )),
+            }
         })
     }
 }
@@ -400,7 +426,7 @@ impl SpeedRunner {
         let sub = ((scene.time.fluid_interval_s.get() / sim.dt).floor() as usize).max(1);
         sim.external_every = sub;
         if scene.time.coasting {
-            sim.coast_margin_m = Some(COAST_MARGIN_FRACTION_OF_H * field.spec.thickness_m);
+            sim.activity.coast_margin_m = Some(COAST_MARGIN_FRACTION_OF_H * field.spec.thickness_m);
         }
         let mass0 = sim.bodies.mass.iter().sum();
         let dt_max = sim.dt;
@@ -453,7 +479,7 @@ impl SpeedRunner {
         let mut progress = self.progress.clone();
         progress.wall_before_s = self.wall_s();
         SpeedCheckpoint {
-            packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+            packice_version: checkpoint_writer(),
             speed_mps: self.speed_mps,
             total_steps: self.steps,
             sim: self.sim.save_state(),
@@ -464,11 +490,11 @@ impl SpeedRunner {
 
     /// Continues from `checkpoint`, which must be of this speed and set-up.
     pub fn restore(&mut self, checkpoint: SpeedCheckpoint) -> Result<()> {
-        if checkpoint.packice_version != env!("CARGO_PKG_VERSION") {
+        if checkpoint.packice_version != checkpoint_writer() {
             return Err(Error::Setup(format!(
                 "the checkpoint was written by packice {}, this is {}",
                 checkpoint.packice_version,
-                env!("CARGO_PKG_VERSION")
+                checkpoint_writer()
             )));
         }
         if checkpoint.speed_mps != self.speed_mps || checkpoint.total_steps != self.steps {
@@ -723,9 +749,12 @@ impl SpeedRunner {
             floes: self.sim.bodies.len(),
             ice_mass_kg: (self.mass0, self.sim.bodies.mass.iter().sum()),
             stage_seconds: self.sim.seconds,
-            floe_steps: (self.sim.awake_body_steps, self.sim.coasting_body_steps),
+            floe_steps: (
+                self.sim.activity.awake_body_steps,
+                self.sim.activity.coasting_body_steps,
+            ),
             neighbour_builds: self.sim.neighbour_builds(),
-            coast_violations: self.sim.coast_violations,
+            coast_violations: self.sim.activity.coast_violations,
             channel,
             energy: p
                 .energy_start

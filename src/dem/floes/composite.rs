@@ -1,0 +1,466 @@
+//! The paper's composite particle (its Fig. 2): floes meet each other and the walls through
+//! their spheres, with no contacts inside a clump; the N sphere contacts of a floe pair (or of
+//! a floe and a wall) each damp with m*/N.
+//!
+//! The broad phase is a Verlet list of the spheres, rebuilt when a sphere may have moved half
+//! the skin; with sleeping on, rows are built for the awake floes near another floe or a wall
+//! only (a composite broad phase: floe footprints first, then their spheres).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::activity::Activity;
+use super::pose::{FloeSpheres, union};
+use crate::dem::bodies::BodySet;
+use crate::dem::footprints::{FloeGrid, Footprint};
+use crate::dem::hull_contact::SphereLoad;
+use crate::dem::neighbours::{NeighbourList, Part};
+use crate::dem::spheres::{
+    ClumpContacts, ContactShares, ForceOptions, ForceStats, SleepMask, SphereInteractions,
+    compute_forces, walls_within, walls_within_reach,
+};
+use crate::dem::walls::{MAX_WALLS, Wall};
+use crate::math::{Real, Rotation, Vector3};
+
+/// The composite model's store.
+#[derive(Serialize, Deserialize)]
+pub struct CompositeContacts {
+    /// Broad phase and sphere-sphere history.
+    pub(super) list: NeighbourList,
+    /// Per sphere: its tangential history against each wall.
+    pub(super) wall_history: Vec<[Vector3; MAX_WALLS]>,
+    /// Per sphere: the walls within reach until the next build (bit k for wall k).
+    pub(super) near_walls: Vec<u8>,
+    /// Per floe: its pose at the last neighbour build (the list holds while no sphere has
+    /// moved half the skin from it).
+    pub(super) built_pose: Vec<(Vector3, Rotation)>,
+    /// Per floe: some sphere of it has a neighbour or a wall in the list built last. The
+    /// others cannot touch another floe or a wall before the next build, so their spheres are
+    /// posed only for a build or for the hull.
+    #[serde(skip)]
+    listed: Vec<bool>,
+    /// Per floe: its contacts with other floes and the walls in the last step (see
+    /// [`ContactShares`]; only the active floes' are current).
+    #[serde(skip)]
+    contacts: Vec<ClumpContacts>,
+    /// The spheres of the active floes, with the woken flags (with sleeping or coasting on).
+    #[serde(skip)]
+    mask: Option<SleepMask>,
+    /// The floes whose spheres take part in this step's contacts (listed, or near the hull),
+    /// ascending; the others feel no contact force in it.
+    #[serde(skip)]
+    touching: Vec<u32>,
+}
+
+impl CompositeContacts {
+    /// An empty list with `skin`, for the floes of `bodies` and their `spheres`.
+    pub(super) fn new(bodies: &BodySet, spheres: &FloeSpheres, skin: Real) -> Self {
+        let nb = bodies.len();
+        CompositeContacts {
+            list: NeighbourList::new(skin),
+            wall_history: vec![[Vector3::zeros(); MAX_WALLS]; spheres.len()],
+            near_walls: Vec::new(),
+            built_pose: (0..nb).map(|k| (bodies.x[k], bodies.q[k])).collect(),
+            listed: vec![false; nb],
+            contacts: vec![Default::default(); nb],
+            mask: None,
+            touching: Vec::new(),
+        }
+    }
+
+    /// Whether the list must be rebuilt: some sphere of the floes `moved` may have moved half
+    /// the skin since the last build (the floe's displacement plus the chord its farthest
+    /// sphere swept in turning).
+    pub(super) fn stale(&self, b: &BodySet, spheres: &FloeSpheres, moved: &[u32]) -> bool {
+        if self.list.built_at.len() != spheres.len() {
+            return true;
+        }
+        let half = 0.5 * self.list.skin;
+        moved.iter().any(|&k| {
+            let k = k as usize;
+            let (x0, q0) = &self.built_pose[k];
+            let turn = q0.angle_to(&b.q[k]);
+            (b.x[k] - x0).norm() + 2.0 * (0.5 * turn).sin() * spheres.reach[k] > half
+        })
+    }
+
+    /// The broad phase after the check: the spheres posed (those of every moving floe for a
+    /// build, else those of the floes touching something) with the pending ones, the list
+    /// rebuilt if `stale`, and the floes touching something in this step found.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn broad_phase(
+        &mut self,
+        stale: bool,
+        b: &BodySet,
+        size: &[Vector3],
+        spheres: &mut FloeSpheres,
+        walls: &[Wall],
+        activity: &mut Activity,
+        hull_candidates: Option<&[u32]>,
+    ) {
+        let pending = spheres.take_pending();
+        if !stale {
+            self.touching = self.touching_floes(spheres, activity, hull_candidates);
+            spheres.pose_floes(b, &union(&self.touching, &pending));
+            return;
+        }
+        // With sleeping on, the rows of the awake floes only (a sleeping floe takes no part
+        // in a step until it is woken, which marks the list stale).
+        let awake = activity.sleep.is_some().then(|| activity.awake_list());
+        let moving = awake
+            .clone()
+            .unwrap_or_else(|| (0..b.len() as u32).collect());
+        // Every moving floe's spheres where it is, and its pose kept for the next check.
+        let posed = union(&moving, &pending);
+        spheres.pose_floes(b, &posed);
+        for &k in &moving {
+            let k = k as usize;
+            self.built_pose[k] = (b.x[k], b.q[k]);
+        }
+        self.rebuild(b, size, spheres, walls, awake.as_deref(), activity);
+        self.touching = self.touching_floes(spheres, activity, hull_candidates);
+        // The floes touching something are moving ones: posed above.
+        debug_assert!(self.touching.iter().all(|k| posed.binary_search(k).is_ok()));
+    }
+
+    /// The floes whose spheres take part in contacts in this step, ascending: the active
+    /// floes listed, and those near the hull.
+    fn touching_floes(
+        &self,
+        spheres: &FloeSpheres,
+        activity: &Activity,
+        hull_candidates: Option<&[u32]>,
+    ) -> Vec<u32> {
+        let mut touching: Vec<u32> = activity
+            .active_list
+            .iter()
+            .copied()
+            .filter(|&k| self.listed[k as usize])
+            .collect();
+        if let Some(c) = hull_candidates {
+            let mut near = spheres.floes_of(c);
+            near.retain(|&k| !self.listed[k as usize]);
+            touching.extend(near);
+            touching.sort_unstable();
+        }
+        touching
+    }
+
+    /// Rebuilds the list: with `awake`, the rows of those floes only.
+    fn rebuild(
+        &mut self,
+        b: &BodySet,
+        size: &[Vector3],
+        spheres: &FloeSpheres,
+        walls: &[Wall],
+        awake: Option<&[u32]>,
+        activity: &mut Activity,
+    ) {
+        let sphere_body = &spheres.sphere_body;
+        let s = &spheres.set;
+        let Some(awake) = awake else {
+            self.list
+                .rebuild(&s.x, &s.radius, |i, j| sphere_body[i] == sphere_body[j]);
+            self.near_walls = walls_within_reach(s, walls, self.list.skin);
+            self.refresh_listed(spheres, &mut activity.in_contact);
+            return;
+        };
+        // Rows for the awake floes near another floe or a wall, from the spheres of the floes
+        // they are near.
+        let (close, entries) = self.close_floes(b, size, walls, awake);
+        let (rows, entries) = (spheres.ranges(&close), spheres.ranges(&entries));
+        self.list.rebuild_rows(
+            &s.x,
+            &s.radius,
+            |i, j| sphere_body[i] == sphere_body[j],
+            Some(Part {
+                rows: &rows,
+                entries: &entries,
+            }),
+        );
+        // The walls near the awake spheres (the others' are read after they wake, and a
+        // rebuild).
+        let reach = self.list.skin;
+        if self.near_walls.len() != s.len() {
+            self.near_walls = vec![0; s.len()];
+        }
+        for r in spheres.ranges(awake) {
+            self.near_walls[r].fill(0);
+        }
+        for r in rows {
+            for i in r {
+                self.near_walls[i] = walls_within(walls, &s.x[i], s.radius[i] + reach);
+            }
+        }
+        self.refresh_listed(spheres, &mut activity.in_contact);
+    }
+
+    /// Recomputes [`Self::listed`] from the neighbour list (a floe listed in nothing is in no
+    /// contact).
+    pub(super) fn refresh_listed(&mut self, spheres: &FloeSpheres, in_contact: &mut [bool]) {
+        let (offsets, near_walls) = (&self.list.offsets, &self.near_walls);
+        if offsets.len() != spheres.len() + 1 || near_walls.len() != spheres.len() {
+            self.listed.fill(true);
+            return;
+        }
+        for (k, listed) in self.listed.iter_mut().enumerate() {
+            let r = spheres.of(k);
+            *listed = offsets[r.end] > offsets[r.start] || near_walls[r].iter().any(|&w| w != 0);
+            if !*listed {
+                // Nothing within reach: in no contact.
+                in_contact[k] = false;
+                self.contacts[k] = Default::default();
+            }
+        }
+    }
+
+    /// The awake floes `awake` (ascending) that may touch another floe or a wall before the
+    /// next build, and those together with every floe (awake or asleep) they may touch, both
+    /// ascending: pairs whose footprints are closer than the skin (see [`Footprint::gap`]; a
+    /// composite floe's spheres stay inside its footprint), floes closer to a wall than their
+    /// reach plus the skin.
+    fn close_floes(
+        &self,
+        b: &BodySet,
+        size: &[Vector3],
+        walls: &[Wall],
+        awake: &[u32],
+    ) -> (Vec<u32>, Vec<u32>) {
+        let skin = self.list.skin;
+        let reach_max = size.iter().map(|s| 0.5 * s.norm()).fold(0.0, Real::max);
+        let cell = 2.0 * reach_max + skin;
+        // The floes in the region the awake ones can reach.
+        let (mut lo, mut hi) = (
+            Vector3::repeat(Real::INFINITY),
+            Vector3::repeat(-Real::INFINITY),
+        );
+        for &k in awake {
+            lo = lo.inf(&b.x[k as usize]);
+            hi = hi.sup(&b.x[k as usize]);
+        }
+        let (lo, hi) = (lo.xy().add_scalar(-cell), hi.xy().add_scalar(cell));
+        let region: Vec<u32> = (0..b.len() as u32)
+            .filter(|&k| {
+                let p = b.x[k as usize].xy();
+                p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y
+            })
+            .collect();
+        let prints: Vec<Footprint> = region
+            .iter()
+            .map(|&k| Footprint::of(&b.x[k as usize], &b.q[k as usize], &size[k as usize]))
+            .collect();
+        let grid = FloeGrid::new(
+            0..region.len() as u32,
+            |r| b.x[region[r as usize] as usize],
+            cell,
+        );
+        let found: Vec<(bool, Vec<u32>)> = awake
+            .par_iter()
+            .with_min_len(64)
+            .map(|&a| {
+                let at = region
+                    .binary_search(&a)
+                    .expect("an awake floe is in its region");
+                let mut partners = Vec::new();
+                grid.for_each_near(&b.x[a as usize], |r| {
+                    if r as usize != at && prints[at].gap(&prints[r as usize]) < skin {
+                        partners.push(region[r as usize]);
+                    }
+                });
+                let reach = prints[at].reach + skin;
+                let near_wall = walls.iter().any(|w| w.distance(&b.x[a as usize]) < reach);
+                (near_wall || !partners.is_empty(), partners)
+            })
+            .collect();
+        let mut close = Vec::new();
+        let mut entries = Vec::new();
+        for (&a, (is_close, partners)) in awake.iter().zip(found) {
+            if is_close {
+                close.push(a);
+                entries.push(a);
+                entries.extend(partners);
+            }
+        }
+        entries.sort_unstable();
+        entries.dedup();
+        (close, entries)
+    }
+
+    /// The force stage: the sphere contacts of the touching floes, counted first for the
+    /// m*/N shares, then through the contact law.
+    pub(super) fn forces(
+        &mut self,
+        spheres: &mut FloeSpheres,
+        inter: &SphereInteractions,
+        in_contact: &mut [bool],
+        dt: Real,
+    ) -> ForceStats {
+        let touching = std::mem::take(&mut self.touching);
+        self.count_contacts(spheres, &inter.walls, &touching, in_contact);
+        let ranges = spheres.ranges(&touching);
+        let stats = compute_forces(
+            &mut spheres.set,
+            &mut self.list,
+            &mut self.wall_history,
+            &self.near_walls,
+            inter,
+            dt,
+            ForceOptions {
+                sleeping: self.mask.as_ref(),
+                shares: Some(ContactShares {
+                    sphere_body: &spheres.sphere_body,
+                    per_body: &self.contacts,
+                }),
+                ranges: Some(&ranges),
+            },
+        );
+        self.touching = touching;
+        stats
+    }
+
+    /// Counts, for each of the floes `floes` (ascending), the sphere contacts it shares with
+    /// each other floe and its spheres touching each wall (see [`ContactShares`]), and whether
+    /// it touches anything. Both counts of a pair are the same seen from either floe, so the
+    /// pair forces stay exactly opposite.
+    fn count_contacts(
+        &mut self,
+        spheres: &FloeSpheres,
+        walls: &[Wall],
+        floes: &[u32],
+        in_contact: &mut [bool],
+    ) {
+        let s = &spheres.set;
+        let (offsets, index) = (&self.list.offsets, &self.list.index);
+        let (sphere_body, body_spheres) = (&spheres.sphere_body, &spheres.body_spheres);
+        let near_walls = &self.near_walls;
+        let touching = |i: usize, j: usize| {
+            let reach = s.radius[i] + s.radius[j];
+            (s.x[i] - s.x[j]).norm_squared() < reach * reach
+        };
+        let counted: Vec<ClumpContacts> = floes
+            .par_iter()
+            .with_min_len(16)
+            .map(|&a| {
+                let a = a as usize;
+                let mut pairs: Vec<(u32, u16)> = Vec::new();
+                let mut on_walls = [0u16; MAX_WALLS];
+                for i in body_spheres[a]..body_spheres[a + 1] {
+                    for &j in &index[offsets[i]..offsets[i + 1]] {
+                        if touching(i, j as usize) {
+                            let b = sphere_body[j as usize];
+                            match pairs.iter_mut().find(|p| p.0 == b) {
+                                Some(p) => p.1 += 1,
+                                None => pairs.push((b, 1)),
+                            }
+                        }
+                    }
+                    let mut mask = near_walls[i];
+                    while mask != 0 {
+                        let k = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if walls[k].distance(&s.x[i]) < s.radius[i] {
+                            on_walls[k] += 1;
+                        }
+                    }
+                }
+                (pairs, on_walls)
+            })
+            .collect();
+        for (&a, c) in floes.iter().zip(counted) {
+            let a = a as usize;
+            in_contact[a] = !c.0.is_empty() || c.1.iter().any(|&n| n > 0);
+            self.contacts[a] = c;
+        }
+    }
+
+    /// Adds the hull's loads to their spheres.
+    pub(super) fn add_hull_loads(&mut self, loads: &[SphereLoad], spheres: &mut FloeSpheres) {
+        for l in loads {
+            let i = l.sphere as usize;
+            spheres.set.f[i] += l.force;
+            spheres.set.t[i] += l.torque;
+        }
+    }
+
+    /// Floe `k`'s contact force and torque (about its centre) of this step: its spheres'
+    /// summed, in order (none for a floe touching nothing).
+    pub(super) fn floe_force(
+        &self,
+        b: &BodySet,
+        spheres: &FloeSpheres,
+        k: usize,
+    ) -> (Vector3, Vector3) {
+        if self.touching.binary_search(&(k as u32)).is_err() {
+            return (Vector3::zeros(), Vector3::zeros());
+        }
+        let s = &spheres.set;
+        let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+        for i in spheres.of(k) {
+            force += s.f[i];
+            torque += s.t[i] + (s.x[i] - b.x[k]).cross(&s.f[i]);
+        }
+        (force, torque)
+    }
+
+    /// Brings the spheres' active mask up to date with `activity` (`changed`: the floes whose
+    /// active flag changed).
+    pub(super) fn activity_changed(
+        &mut self,
+        activity: &Activity,
+        spheres: &FloeSpheres,
+        changed: &[usize],
+    ) {
+        if !activity.partial() {
+            self.mask = None;
+            return;
+        }
+        let Some(mask) = &mut self.mask else {
+            self.mask = Some(SleepMask {
+                active: spheres
+                    .sphere_body
+                    .iter()
+                    .map(|&b| activity.active[b as usize])
+                    .collect(),
+                woken: (0..spheres.len()).map(|_| AtomicBool::new(false)).collect(),
+                any_woken: AtomicBool::new(false),
+            });
+            return;
+        };
+        for &k in changed {
+            mask.active[spheres.of(k)].fill(activity.active[k]);
+        }
+    }
+
+    /// The floes an active one touched in this step while they were not active, in
+    /// ascending sphere order (a floe once per sphere touched); the flags are cleared.
+    pub(super) fn take_woken(&self, spheres: &FloeSpheres) -> Vec<usize> {
+        let mut woken = Vec::new();
+        if let Some(mask) = &self.mask
+            && mask.any_woken.swap(false, Ordering::Relaxed)
+        {
+            for (i, flag) in mask.woken.iter().enumerate() {
+                if flag.load(Ordering::Relaxed) {
+                    flag.store(false, Ordering::Relaxed);
+                    woken.push(spheres.sphere_body[i] as usize);
+                }
+            }
+        }
+        woken
+    }
+
+    /// Restores the state of `saved`, keeping the derived parts, which are refreshed.
+    pub(super) fn restore(
+        &mut self,
+        saved: CompositeContacts,
+        spheres: &FloeSpheres,
+        in_contact: &mut [bool],
+    ) {
+        self.list = saved.list;
+        self.wall_history = saved.wall_history;
+        self.near_walls = saved.near_walls;
+        self.built_pose = saved.built_pose;
+        self.refresh_listed(spheres, in_contact);
+    }
+}
