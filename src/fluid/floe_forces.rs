@@ -54,17 +54,6 @@ impl Default for HydroCoefficients {
     }
 }
 
-impl From<&crate::scene::Hydrodynamics> for HydroCoefficients {
-    fn from(h: &crate::scene::Hydrodynamics) -> Self {
-        HydroCoefficients {
-            form_drag: h.form_drag_coefficient.get(),
-            skin_friction: h.skin_friction_coefficient.get(),
-            vertical_drag: h.vertical_drag_coefficient.get(),
-            heave_damping_ratio: h.heave_damping_ratio.get(),
-        }
-    }
-}
-
 /// The fluid force model for a floe field in a flow.
 pub struct FloeFluidForces<F: FlowField> {
     /// The flow.

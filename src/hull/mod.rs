@@ -8,6 +8,7 @@ mod mesh;
 mod offsets;
 mod parametric;
 pub mod stl;
+pub mod submerged;
 
 pub use mesh::{DEGENERATE_AREA_FRACTION, HullMesh, MeshBuilder};
 pub use offsets::Offsets;
@@ -89,7 +90,7 @@ pub fn from_scene(loaded: &LoadedScene) -> Result<Option<ShipHull>, HullError> {
             let path = loaded.base_dir().join(path);
             let mesh = stl::read(&path)?;
             let (lo, hi) = mesh.bounds();
-            let wl = crate::hydrostatics::waterline_extent(&mesh, draft_m.get());
+            let wl = submerged::waterline_extent(&mesh, draft_m.get());
             Ok(Some(ShipHull {
                 mesh,
                 lpp_m: wl.0,

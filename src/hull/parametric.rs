@@ -115,7 +115,7 @@ impl BulkerHull {
         }
         let cb_of = |k: Real| -> Result<(Real, HullMesh), HullError> {
             let mesh = offsets(p, r, k).to_mesh();
-            let v = crate::hydrostatics::displaced_volume(&mesh, t);
+            let v = super::submerged::displaced_volume(&mesh, t);
             Ok((v / (p.lpp_m * b * t), mesh))
         };
         // Cb falls as the runs lengthen: k -> 0 is a box with bilges, k_max leaves no midbody.

@@ -20,7 +20,7 @@ use crate::dem::counters::StageSeconds;
 use crate::dem::energy::{EnergyAudit, EnergySnapshot};
 use crate::dem::floes::{FloeSim, FloeSimState};
 use crate::dem::walls::Wall;
-use crate::fluid::floe_forces::{FloeFluidForces, HydroCoefficients};
+use crate::fluid::floe_forces::FloeFluidForces;
 use crate::fluid::hull_flow::{HullFlow, UnitFlowTable};
 use crate::fluid::panel::{PanelSolution, wetted_panels};
 use crate::fluid::sampled::Recording;
@@ -379,7 +379,7 @@ impl SpeedRunner {
                 .map_err(|e| Error::Setup(format!("time.dt_s: {e}")))?,
             None => limits.automatic(scene.time.dt_safety_factor.get()),
         };
-        let coefficients = HydroCoefficients::from(&scene.ice.hydrodynamics);
+        let coefficients = world::hydro_coefficients(scene);
         let flow: Box<dyn FlowField + Send> = match &scene.flow {
             Flow::Still => Box::new(StillWater),
             Flow::Potential => {

@@ -1,12 +1,15 @@
 //! A scene made into its parts for one run: materials, the floe field as a [`FloeSim`] with
 //! the floes at their floating equilibrium, the hull collider and the ship's body. The same
-//! construction serves `packice run` and `packice bench --floes`.
+//! construction serves `packice run` and `packice bench --floes`. Every mapping from the
+//! scene's description to the engine's types is here: the engine's modules (`dem`, `fluid`,
+//! `hull`) do not import `scene`.
 
 use crate::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
 use crate::dem::floes::{FloeModel, FloeSim, FloeSimBuilder};
 use crate::dem::hull_contact::MeshCollider;
 use crate::dem::spheres::SphereInteractions;
 use crate::dem::walls::Wall;
+use crate::fluid::floe_forces::HydroCoefficients;
 use crate::hull::ShipHull;
 use crate::ice_field::IceField;
 use crate::math::{GRAVITY_MPS2, Point3, Pose, Real, Rotation, Vector3};
@@ -64,6 +67,17 @@ pub fn floe_model(s: &Scene) -> FloeModel {
     match s.ice.floe_model {
         scene::FloeModel::Composite => FloeModel::Composite,
         scene::FloeModel::RoundedPlate => FloeModel::RoundedPlate,
+    }
+}
+
+/// The water's drag and damping coefficients on the floes.
+pub fn hydro_coefficients(s: &Scene) -> HydroCoefficients {
+    let h = &s.ice.hydrodynamics;
+    HydroCoefficients {
+        form_drag: h.form_drag_coefficient.get(),
+        skin_friction: h.skin_friction_coefficient.get(),
+        vertical_drag: h.vertical_drag_coefficient.get(),
+        heave_damping_ratio: h.heave_damping_ratio.get(),
     }
 }
 
@@ -153,5 +167,17 @@ pub fn panel_mesh(hull: &ShipHull) -> Result<crate::hull::HullMesh> {
                 .mesh)
         }
         None => Ok(hull.mesh.clone()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scene_default_water_coefficients_are_the_engine_defaults() {
+        let mut s = crate::scene::load("quick").expect("the quick scene").scene;
+        s.ice.hydrodynamics = Default::default();
+        assert_eq!(hydro_coefficients(&s), HydroCoefficients::default());
     }
 }

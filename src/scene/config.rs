@@ -246,14 +246,16 @@ pub struct Hydrodynamics {
 }
 
 impl Default for Hydrodynamics {
+    /// The engine's defaults (`fluid::floe_forces::HydroCoefficients`, with their sources),
+    /// written out so that the scene format imports nothing of the engine; a test in
+    /// `run::world` keeps the two equal.
     fn default() -> Self {
-        let c = crate::fluid::floe_forces::HydroCoefficients::default();
         let nn = |v| NonNegative::new(v).expect("default coefficients are non-negative");
         Hydrodynamics {
-            form_drag_coefficient: nn(c.form_drag),
-            skin_friction_coefficient: nn(c.skin_friction),
-            vertical_drag_coefficient: nn(c.vertical_drag),
-            heave_damping_ratio: nn(c.heave_damping_ratio),
+            form_drag_coefficient: nn(1.0),
+            skin_friction_coefficient: nn(0.004),
+            vertical_drag_coefficient: nn(1.2),
+            heave_damping_ratio: nn(0.1),
         }
     }
 }
