@@ -13,7 +13,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use super::contact_law::{
-    ContactEnergy, ContactGeometry, MaterialPair, contact_force, mass_share, pair_mass,
+    ContactEnergy, ContactForce, ContactGeometry, MaterialPair, contact_force, mass_share,
+    pair_mass,
 };
 use super::neighbours::NeighbourList;
 use super::slices::disjoint_mut;
@@ -212,6 +213,111 @@ impl ForceStats {
     }
 }
 
+/// A sphere's state, as a contact reads it.
+#[derive(Clone, Copy, Debug)]
+pub struct SphereState {
+    /// Centre, m.
+    pub x: Vector3,
+    /// Velocity, m/s.
+    pub v: Vector3,
+    /// Angular velocity, rad/s.
+    pub w: Vector3,
+    /// Radius, m.
+    pub r: Real,
+    /// Mass, kg.
+    pub m: Real,
+}
+
+impl SphereState {
+    /// Sphere `i` of `s`.
+    #[inline(always)]
+    pub fn of(s: SphereView<'_>, i: usize) -> Self {
+        SphereState {
+            x: s.x[i],
+            v: s.v[i],
+            w: s.w[i],
+            r: s.radius[i],
+            m: s.mass[i],
+        }
+    }
+}
+
+/// The read-only columns of a [`SphereSet`] a contact reads (borrowed beside its mutable
+/// force columns).
+#[derive(Clone, Copy)]
+pub struct SphereView<'a> {
+    /// Centres.
+    pub x: &'a [Vector3],
+    /// Velocities.
+    pub v: &'a [Vector3],
+    /// Angular velocities.
+    pub w: &'a [Vector3],
+    /// Radii.
+    pub radius: &'a [Real],
+    /// Masses.
+    pub mass: &'a [Real],
+}
+
+/// The contact of touching spheres `a` and `b` on `a` (`d` = a.x - b.x, `dist2` = |d|^2 <
+/// (r_a + r_b)^2), the pair's effective mass shared among `contacts` (see [`mass_share`]):
+/// the contact force, its torque on `a` about a's centre, and the overlap.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn sphere_pair_force(
+    law: &MaterialPair,
+    a: &SphereState,
+    b: &SphereState,
+    d: Vector3,
+    dist2: Real,
+    contacts: usize,
+    history: &mut Vector3,
+    dt: Real,
+) -> (ContactForce, Vector3, Real) {
+    let reach = a.r + b.r;
+    let dist = dist2.sqrt();
+    let normal = d / dist;
+    let overlap = reach - dist;
+    // Lever arms from each centre to the contact point.
+    let (li, lj) = (a.r - 0.5 * overlap, b.r - 0.5 * overlap);
+    let v_rel = (a.v - b.v) - (a.w * li + b.w * lj).cross(&normal);
+    let g = ContactGeometry {
+        normal,
+        overlap,
+        r_star: a.r * b.r / reach,
+        m_star: mass_share(pair_mass(a.m, b.m), contacts),
+    };
+    let c = contact_force(law, &g, v_rel, history, dt);
+    let torque = (-normal * li).cross(&c.force);
+    (c, torque, overlap)
+}
+
+/// The contact of sphere `a` with a wall of normal `normal` at `dist` < r_a from its centre,
+/// its mass shared among `contacts`: the contact force, its torque about a's centre, and the
+/// overlap.
+#[inline(always)]
+pub fn sphere_wall_force(
+    law: &MaterialPair,
+    a: &SphereState,
+    normal: Vector3,
+    dist: Real,
+    contacts: usize,
+    history: &mut Vector3,
+    dt: Real,
+) -> (ContactForce, Vector3, Real) {
+    let overlap = a.r - dist;
+    let li = a.r - overlap;
+    let v_rel = a.v - (a.w * li).cross(&normal);
+    let g = ContactGeometry {
+        normal,
+        overlap,
+        r_star: a.r,
+        m_star: mass_share(a.m, contacts),
+    };
+    let c = contact_force(law, &g, v_rel, history, dt);
+    let torque = (-normal * li).cross(&c.force);
+    (c, torque, overlap)
+}
+
 /// Computes every sphere's force and torque, updating the tangential histories.
 /// `near_walls[i]` has bit k set when wall k may touch sphere i before the next neighbour
 /// build; other walls are skipped. With `options.sleeping`, spheres marked inactive (of
@@ -231,6 +337,13 @@ pub fn compute_forces(
     let shares = options.shares;
     let n = s.len();
     let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
+    let s_in = SphereView {
+        x,
+        v,
+        w,
+        radius,
+        mass,
+    };
     let offsets = &list.offsets;
     let index = &list.index;
     // The spheres computed, in chunks, and their mutable outputs as disjoint slices.
@@ -265,7 +378,7 @@ pub fn compute_forces(
                     // Left as it was: nothing reads an inactive sphere's force.
                     continue;
                 }
-                let (xi, vi, wi, ri, mi) = (x[i], v[i], w[i], radius[i], mass[i]);
+                let (xi, ri, mi) = (x[i], radius[i], mass[i]);
                 let mut fi = inter.gravity * mi;
                 let mut ti = Vector3::zeros();
                 let (o0, o1) = (offsets[i], offsets[i + 1]);
@@ -285,26 +398,19 @@ pub fn compute_forces(
                         }
                         continue;
                     }
-                    let dist = dist2.sqrt();
-                    let normal = d / dist;
-                    let overlap = reach - dist;
-                    // Lever arms from each centre to the contact point.
-                    let (li, lj) = (ri - 0.5 * overlap, radius[j] - 0.5 * overlap);
-                    let v_rel = (vi - v[j]) - (wi * li + w[j] * lj).cross(&normal);
-                    let mj = mass[j];
-                    let g = ContactGeometry {
-                        normal,
-                        overlap,
-                        r_star: ri * radius[j] / reach,
-                        m_star: mass_share(
-                            pair_mass(mi, mj),
-                            shares.map_or(1, |c| c.pair(i, j).into()),
-                        ),
-                    };
-                    let c = contact_force(&inter.sphere_sphere, &g, v_rel, history, dt);
+                    let (c, torque, overlap) = sphere_pair_force(
+                        &inter.sphere_sphere,
+                        &SphereState::of(s_in, i),
+                        &SphereState::of(s_in, j),
+                        d,
+                        dist2,
+                        shares.map_or(1, |c| c.pair(i, j).into()),
+                        history,
+                        dt,
+                    );
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
                     fi += c.force;
-                    ti += (-normal * li).cross(&c.force);
+                    ti += torque;
                     match sleeping {
                         Some(mask) if !mask.active[j] => {
                             mask.woken[j].store(true, Ordering::Relaxed);
@@ -335,20 +441,18 @@ pub fn compute_forces(
                         }
                         continue;
                     }
-                    let overlap = ri - dist;
-                    let li = ri - overlap;
-                    let normal = wall.normal;
-                    let v_rel = vi - (wi * li).cross(&normal);
-                    let g = ContactGeometry {
-                        normal,
-                        overlap,
-                        r_star: ri,
-                        m_star: mass_share(mi, shares.map_or(1, |c| c.wall(i, k_wall).into())),
-                    };
-                    let c = contact_force(&inter.sphere_wall, &g, v_rel, history, dt);
+                    let (c, torque, overlap) = sphere_wall_force(
+                        &inter.sphere_wall,
+                        &SphereState::of(s_in, i),
+                        wall.normal,
+                        dist,
+                        shares.map_or(1, |c| c.wall(i, k_wall).into()),
+                        history,
+                        dt,
+                    );
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
                     fi += c.force;
-                    ti += (-normal * li).cross(&c.force);
+                    ti += torque;
                     stats.wall_contacts += 1;
                     stats.energy.add(&c.energy, 1.0);
                 }

@@ -17,9 +17,10 @@ use crate::dem::bodies::BodySet;
 use crate::dem::footprints::{FloeGrid, Footprint};
 use crate::dem::hull_contact::SphereLoad;
 use crate::dem::neighbours::{NeighbourList, Part};
+use crate::dem::slices::disjoint_mut;
 use crate::dem::spheres::{
-    ClumpContacts, ContactShares, ForceOptions, ForceStats, SleepMask, SphereInteractions,
-    compute_forces, walls_within, walls_within_reach,
+    ClumpContacts, ForceStats, SleepMask, SphereInteractions, SphereState, SphereView,
+    sphere_pair_force, sphere_wall_force, walls_within, walls_within_reach,
 };
 use crate::dem::walls::{MAX_WALLS, Wall};
 use crate::math::{Real, Rotation, Vector3};
@@ -41,10 +42,6 @@ pub struct CompositeContacts {
     /// posed only for a build or for the hull.
     #[serde(skip)]
     listed: Vec<bool>,
-    /// Per floe: its contacts with other floes and the walls in the last step (see
-    /// [`ContactShares`]; only the active floes' are current).
-    #[serde(skip)]
-    contacts: Vec<ClumpContacts>,
     /// The spheres of the active floes, with the woken flags (with sleeping or coasting on).
     #[serde(skip)]
     mask: Option<SleepMask>,
@@ -64,7 +61,6 @@ impl CompositeContacts {
             near_walls: Vec::new(),
             built_pose: (0..nb).map(|k| (bodies.x[k], bodies.q[k])).collect(),
             listed: vec![false; nb],
-            contacts: vec![Default::default(); nb],
             mask: None,
             touching: Vec::new(),
         }
@@ -211,7 +207,6 @@ impl CompositeContacts {
             if !*listed {
                 // Nothing within reach: in no contact.
                 in_contact[k] = false;
-                self.contacts[k] = Default::default();
             }
         }
     }
@@ -288,8 +283,13 @@ impl CompositeContacts {
         (close, entries)
     }
 
-    /// The force stage: the sphere contacts of the touching floes, counted first for the
-    /// m*/N shares, then through the contact law.
+    /// The force stage: the sphere contacts of the touching floes, one task per floe. The
+    /// narrow phase runs once: a first pass over the floe's spheres finds its touching sphere
+    /// pairs and walls and counts them per partner floe and per wall (for the m*/N shares:
+    /// both counts of a pair are the same seen from either floe, so the pair forces stay
+    /// exactly opposite); the second puts them through the contact law, sphere by sphere,
+    /// each sphere's pairs in its row's order and then its walls, and resets the histories of
+    /// the broken contacts.
     pub(super) fn forces(
         &mut self,
         spheres: &mut FloeSpheres,
@@ -298,81 +298,177 @@ impl CompositeContacts {
         dt: Real,
     ) -> ForceStats {
         let touching = std::mem::take(&mut self.touching);
-        self.count_contacts(spheres, &inter.walls, &touching, in_contact);
         let ranges = spheres.ranges(&touching);
-        let stats = compute_forces(
-            &mut spheres.set,
-            &mut self.list,
-            &mut self.wall_history,
-            &self.near_walls,
-            inter,
-            dt,
-            ForceOptions {
-                sleeping: self.mask.as_ref(),
-                shares: Some(ContactShares {
-                    sphere_body: &spheres.sphere_body,
-                    per_body: &self.contacts,
-                }),
-                ranges: Some(&ranges),
-            },
-        );
-        self.touching = touching;
-        stats
-    }
-
-    /// Counts, for each of the floes `floes` (ascending), the sphere contacts it shares with
-    /// each other floe and its spheres touching each wall (see [`ContactShares`]), and whether
-    /// it touches anything. Both counts of a pair are the same seen from either floe, so the
-    /// pair forces stay exactly opposite.
-    fn count_contacts(
-        &mut self,
-        spheres: &FloeSpheres,
-        walls: &[Wall],
-        floes: &[u32],
-        in_contact: &mut [bool],
-    ) {
-        let s = &spheres.set;
-        let (offsets, index) = (&self.list.offsets, &self.list.index);
-        let (sphere_body, body_spheres) = (&spheres.sphere_body, &spheres.body_spheres);
-        let near_walls = &self.near_walls;
-        let touching = |i: usize, j: usize| {
-            let reach = s.radius[i] + s.radius[j];
-            (s.x[i] - s.x[j]).norm_squared() < reach * reach
+        let s = &mut spheres.set;
+        let view = SphereView {
+            x: &s.x,
+            v: &s.v,
+            w: &s.w,
+            radius: &s.radius,
+            mass: &s.mass,
         };
-        let counted: Vec<ClumpContacts> = floes
-            .par_iter()
-            .with_min_len(16)
-            .map(|&a| {
-                let a = a as usize;
+        let sphere_body = &spheres.sphere_body;
+        let (offsets, index) = (&self.list.offsets, &self.list.index);
+        let near_walls = &self.near_walls;
+        let mask = self.mask.as_ref();
+        let walls = &inter.walls;
+        let slots = ranges.iter().map(|r| offsets[r.start]..offsets[r.end]);
+        let tasks: Vec<_> = ranges
+            .iter()
+            .map(|r| r.start)
+            .zip(disjoint_mut(&mut s.f, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut s.t, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut self.list.history, slots))
+            .zip(disjoint_mut(&mut self.wall_history, ranges.iter().cloned()))
+            .map(|((((i0, f), t), h), wh)| (i0, f, t, h, wh))
+            .collect();
+        let done: Vec<(ForceStats, ClumpContacts)> = tasks
+            .into_par_iter()
+            .with_min_len(8)
+            .map(|(i0, f, t, h, wh)| {
+                let h_base = offsets[i0];
+                let spheres = i0..i0 + f.len();
+                // Pass 1, the narrow phase: the touching slots (with d = x_i - x_j and |d|^2)
+                // and walls (with the distance), in order, and their counts.
                 let mut pairs: Vec<(u32, u16)> = Vec::new();
                 let mut on_walls = [0u16; MAX_WALLS];
-                for i in body_spheres[a]..body_spheres[a + 1] {
-                    for &j in &index[offsets[i]..offsets[i + 1]] {
-                        if touching(i, j as usize) {
-                            let b = sphere_body[j as usize];
+                let mut hits: Vec<(usize, Vector3, Real)> = Vec::new();
+                let mut wall_hits: Vec<(usize, usize, Real)> = Vec::new();
+                for i in spheres.clone() {
+                    let (xi, ri) = (view.x[i], view.radius[i]);
+                    let row = offsets[i]..offsets[i + 1];
+                    for (slot, &j) in row.clone().zip(&index[row]) {
+                        let j = j as usize;
+                        let d = xi - view.x[j];
+                        let dist2 = d.norm_squared();
+                        let reach = ri + view.radius[j];
+                        let touch = dist2 < reach * reach;
+                        if touch {
+                            let b = sphere_body[j];
                             match pairs.iter_mut().find(|p| p.0 == b) {
                                 Some(p) => p.1 += 1,
                                 None => pairs.push((b, 1)),
                             }
                         }
+                        // A NaN distance is not counted but goes to the contact law (as in
+                        // `compute_forces`), which passes it on to the checks.
+                        if touch || dist2.is_nan() {
+                            hits.push((slot, d, dist2));
+                        }
                     }
-                    let mut mask = near_walls[i];
-                    while mask != 0 {
-                        let k = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        if walls[k].distance(&s.x[i]) < s.radius[i] {
+                    let mut bits = near_walls[i];
+                    while bits != 0 {
+                        let k = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        let dist = walls[k].distance(&xi);
+                        if dist < ri {
                             on_walls[k] += 1;
+                        }
+                        if dist < ri || dist.is_nan() {
+                            wall_hits.push((i, k, dist));
                         }
                     }
                 }
-                (pairs, on_walls)
+                let pair_share =
+                    |b: u32| pairs.iter().find(|p| p.0 == b).map_or(1, |p| p.1.max(1)) as usize;
+                // Pass 2: the contact law.
+                let mut stats = ForceStats::default();
+                let mut hit = hits.iter().peekable();
+                let mut wall_hit = wall_hits.iter().peekable();
+                for (k, i) in spheres.enumerate() {
+                    let row = offsets[i]..offsets[i + 1];
+                    if let Some(mask) = mask
+                        && !mask.active[i]
+                    {
+                        // Left as it was: nothing reads an inactive sphere's force.
+                        while hit.next_if(|c| row.contains(&c.0)).is_some() {}
+                        while wall_hit.next_if(|c| c.0 == i).is_some() {}
+                        continue;
+                    }
+                    let si = SphereState::of(view, i);
+                    let mut fi = inter.gravity * si.m;
+                    let mut ti = Vector3::zeros();
+                    for slot in row {
+                        let history = &mut h[slot - h_base];
+                        let Some(&(_, d, dist2)) = hit.next_if(|c| c.0 == slot) else {
+                            // Reset a broken contact's history (read first: most slots are
+                            // never in contact, and writing them would double the traffic).
+                            if *history != Vector3::zeros() {
+                                *history = Vector3::zeros();
+                            }
+                            continue;
+                        };
+                        let j = index[slot] as usize;
+                        let (c, torque, overlap) = sphere_pair_force(
+                            &inter.sphere_sphere,
+                            &si,
+                            &SphereState::of(view, j),
+                            d,
+                            dist2,
+                            pair_share(sphere_body[j]),
+                            history,
+                            dt,
+                        );
+                        stats.max_overlap_m = stats.max_overlap_m.max(overlap);
+                        fi += c.force;
+                        ti += torque;
+                        match mask {
+                            Some(mask) if !mask.active[j] => {
+                                mask.woken[j].store(true, Ordering::Relaxed);
+                                mask.any_woken.store(true, Ordering::Relaxed);
+                                stats.sphere_contacts += 1;
+                                // Only this side is evaluated.
+                                stats.energy.add(&c.energy, 1.0);
+                            }
+                            _ => {
+                                if i < j {
+                                    stats.sphere_contacts += 1;
+                                }
+                                stats.energy.add(&c.energy, 0.5);
+                            }
+                        }
+                    }
+                    let mut bits = near_walls[i];
+                    while bits != 0 {
+                        let k_wall = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        let history = &mut wh[k][k_wall];
+                        let Some(&(_, _, dist)) = wall_hit.next_if(|c| c.0 == i && c.1 == k_wall)
+                        else {
+                            if *history != Vector3::zeros() {
+                                *history = Vector3::zeros();
+                            }
+                            continue;
+                        };
+                        let (c, torque, overlap) = sphere_wall_force(
+                            &inter.sphere_wall,
+                            &si,
+                            walls[k_wall].normal,
+                            dist,
+                            on_walls[k_wall].max(1) as usize,
+                            history,
+                            dt,
+                        );
+                        stats.max_overlap_m = stats.max_overlap_m.max(overlap);
+                        fi += c.force;
+                        ti += torque;
+                        stats.wall_contacts += 1;
+                        stats.energy.add(&c.energy, 1.0);
+                    }
+                    f[k] = fi;
+                    t[k] = ti;
+                }
+                (stats, (pairs, on_walls))
             })
             .collect();
-        for (&a, c) in floes.iter().zip(counted) {
-            let a = a as usize;
-            in_contact[a] = !c.0.is_empty() || c.1.iter().any(|&n| n > 0);
-            self.contacts[a] = c;
+        // Summed in order, so that the energy sums do not depend on the threads.
+        let mut stats = ForceStats::default();
+        for (&a, (s, (pairs, on_walls))) in touching.iter().zip(done) {
+            in_contact[a as usize] = !pairs.is_empty() || on_walls.iter().any(|&n| n > 0);
+            stats = ForceStats::merged(stats, s);
         }
+        self.touching = touching;
+        stats
     }
 
     /// Adds the hull's loads to their spheres.
