@@ -18,11 +18,11 @@ use crate::math::{Real, Vector3};
 /// How floes touch each other and the walls (the hull always meets the composite spheres).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum FloeModel {
-    /// The paper's composite particle: sphere-sphere contacts (see [`super::composite`]).
+    /// The paper's composite particle: sphere-sphere contacts (`floes/composite.rs`).
     #[default]
     Composite,
-    /// One core rectangle swept by a sphere of radius h/2 per floe (see [`super::plates`]
-    /// and [`crate::dem::plate_contact`]).
+    /// One core rectangle swept by a sphere of radius h/2 per floe (`floes/plates.rs`, with
+    /// [`crate::dem::plate_contact`]).
     RoundedPlate,
 }
 

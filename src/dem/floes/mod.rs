@@ -6,12 +6,13 @@
 //!
 //! | store | module | what it holds |
 //! |---|---|---|
+//! | the builder | `builder.rs` | [`FloeSimBuilder`]: bodies, spheres, the model's store |
 //! | bodies | [`crate::dem::bodies`] | the floes' poses, momenta and forces |
-//! | spheres | [`pose`] | the floes' spheres, posed once per step |
-//! | activity | [`activity`] | the awake, coasting and sleeping sets |
-//! | contacts | [`contacts`] ([`composite`], [`plates`]) | the floe contact model's broad phase and histories |
-//! | hull | [`hull`] | the hull's broad phase and histories |
-//! | held forces | [`held`] | the external (fluid) forces between evaluations |
+//! | spheres | `pose.rs` | the floes' spheres, posed once per step |
+//! | activity | `activity.rs` | the awake, coasting and sleeping sets |
+//! | contacts | `contacts.rs` (`composite.rs`, `plates.rs`) | the contact model's lists, histories |
+//! | hull | `hull.rs` | the hull's broad phase and histories |
+//! | held forces | `held.rs` | the external (fluid) forces between evaluations |
 //!
 //! One step, as data flowing one way (each stage with its own counter):
 //! 1. integrate: half kick and drift of the active floes (velocity Verlet, principal-axis
@@ -24,7 +25,8 @@
 //! 5. checks: NaN and runaway;
 //! 6. sleep: the activity (wake-ups, sleeping, the coasting set).
 //!
-//! The state saved for a restart is derived from the stores (see [`checkpoint`]).
+//! The state saved for a restart is derived from the stores (see `checkpoint.rs` and
+//! [`FloeSimState`]).
 
 mod activity;
 mod builder;

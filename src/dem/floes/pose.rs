@@ -1,9 +1,10 @@
 //! The sphere store: the spheres of every floe (the composite particle's, which the hull meets
 //! under both floe models), their layout in the floes, and their posing from the floes'
-//! poses. The spheres are posed once per step, in the broad phase (see
-//! [`FloeSim::pose_stage`](super::FloeSim)): those that a contact of the step reads, and those
-//! of the floes whose state changed outside a step (fallen asleep, or brought back from
-//! coasting), which are marked pending until then.
+//! poses. The spheres are posed once per step, in the broad phase (the contact model's
+//! `broad_phase`): those that a contact of the step reads (every moving floe's for a
+//! neighbour build, else the touching floes'; the hull's candidates for rounded plates), and
+//! those of the floes whose state changed outside a step (fallen asleep, or brought back from
+//! coasting), which are marked pending until then: their bodies do not move before it.
 
 use std::ops::Range;
 
