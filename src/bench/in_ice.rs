@@ -190,8 +190,8 @@ pub fn measure(
     let steps = (simulated_s / runner.sim.dt).round().max(1.0) as usize;
     let (stages0, awake0, coasting0, builds0) = (
         runner.sim.seconds,
-        runner.sim.awake_body_steps,
-        runner.sim.coasting_body_steps,
+        runner.sim.activity.awake_body_steps,
+        runner.sim.activity.coasting_body_steps,
         runner.sim.neighbour_builds(),
     );
     let samples0 = runner.progress.samples.len();
@@ -222,7 +222,7 @@ pub fn measure(
         checks: s.seconds.checks - stages0.checks,
         sleep: s.seconds.sleep - stages0.sleep,
     };
-    let awake = s.awake_body_steps - awake0;
+    let awake = s.activity.awake_body_steps - awake0;
     let simulated = done as Real * s.dt;
     let new_samples = &runner.progress.samples[samples0..];
     let mean_ice_resistance_n = if new_samples.is_empty() {
@@ -244,7 +244,7 @@ pub fn measure(
         wall_s,
         simulated_per_wall: simulated / wall_s,
         awake_floe_steps: awake,
-        coasting_floe_steps: s.coasting_body_steps - coasting0,
+        coasting_floe_steps: s.activity.coasting_body_steps - coasting0,
         awake_floe_steps_per_s: awake as Real / wall_s,
         floes_awake_mean: awake_sum as Real / done.max(1) as Real,
         floes_awake_end: s.awake_count(),

@@ -25,7 +25,7 @@ pub enum Activity {
 impl Activity {
     /// Floe `k`'s activity in `sim`.
     pub fn of(sim: &FloeSim, k: usize) -> Self {
-        if !sim.awake[k] {
+        if !sim.is_awake(k) {
             Activity::Asleep
         } else if sim.is_coasting(k) {
             Activity::Coasting

@@ -135,6 +135,11 @@ impl FloeSim {
 /// Read-only views of the floes' state for the frames packice writes (see
 /// [`crate::output::vtk`]).
 impl FloeSim {
+    /// Whether floe `k` is awake (stepped or coasting), not asleep.
+    pub fn is_awake(&self, k: usize) -> bool {
+        self.activity.awake.get(k).copied().unwrap_or(false)
+    }
+
     /// Whether floe `k` is coasting through the current coupling interval (a coasting floe
     /// is awake, and moved by its held force alone).
     pub fn is_coasting(&self, k: usize) -> bool {
@@ -147,9 +152,8 @@ impl FloeSim {
     /// after it).
     pub fn contact_force(&self, k: usize) -> Vector3 {
         let a = &self.activity;
-        let stepped = a.active.get(k).copied().unwrap_or(false)
-            && !a.coasting[k]
-            && !self.held.stale[k];
+        let stepped =
+            a.active.get(k).copied().unwrap_or(false) && !a.coasting[k] && !self.held.stale[k];
         if !stepped {
             return Vector3::zeros();
         }
