@@ -439,11 +439,17 @@ where
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
-        .build_cartesian_2d((w0 / 1.5..w1 * 1.5).log_scale(), 0.0..top)
+        .build_cartesian_2d(
+            (w0 / 1.5..w1 * 1.5)
+                .log_scale()
+                .with_key_points(log_ticks(w0 / 1.5, w1 * 1.5)),
+            0.0..top,
+        )
         .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("wall time of one run (s, one thread)")
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .y_desc(format!("|error| vs {} (N), 95 % interval", s.reference))
         .label_style((font::FAMILY, 14))
         .draw()
@@ -466,4 +472,37 @@ where
         .map_err(err)?;
     root.present().map_err(err)?;
     Ok(())
+}
+
+/// Ticks of a log axis from `lo` to `hi`: 1, 2 and 5 times the powers of ten between them (a
+/// range within one decade has no power of ten to label).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut ticks = Vec::new();
+    let mut decade = 10f64.powf(lo.max(1e-12).log10().floor());
+    while decade <= hi {
+        for m in [1.0, 2.0, 5.0] {
+            let t = m * decade;
+            if t >= lo && t <= hi {
+                ticks.push(t);
+            }
+        }
+        decade *= 10.0;
+    }
+    ticks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log_ticks;
+
+    #[test]
+    fn a_log_axis_within_one_decade_still_gets_labels() {
+        let close = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * y)
+        };
+        let t = log_ticks(126.0, 570.0);
+        assert!(close(&t, &[200.0, 500.0]), "{t:?}");
+        let t = log_ticks(0.5, 30.0);
+        assert!(close(&t, &[0.5, 1.0, 2.0, 5.0, 10.0, 20.0]), "{t:?}");
+    }
 }
