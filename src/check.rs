@@ -10,7 +10,7 @@
 //! | overlap | the deepest contact (floe-floe and hull-floe) is at most [`OVERLAP_LIMIT_OF_H`] of the thickness |
 //! | finite state | no position, momentum or velocity turned NaN or infinite (the engine stops at the first) |
 //! | fastest floe | no floe moved faster than [`runaway_bound`]: what a hull at U gives a floe it strikes, twice |
-//! | energy | the audit's residual is within its first-order bound (dt / t_c) x (damping + friction + stiffening): see `tests/energy_audit.rs` |
+//! | energy | the audit's residual is within its first-order bound (dt / t_c) x (damping + friction + stiffening), plus (dt / t_c)^2 x the hull's work for contacts that dissipate nothing: see `tests/energy_audit.rs` |
 //! | conservation | floes and ice mass at the end are those of the start |
 //! | coasting | no coasting floe was touched before its interval ended |
 //!
@@ -34,7 +34,8 @@ use crate::{Error, Result};
 /// fifths of a composite sphere's radius: past it the contact normal of two spheres, and the
 /// side a sphere is pushed out of the hull, are no longer what the contact law assumes (the
 /// stiff cases of `tests/stiff_cases.rs` hold the same limit). Hertz's small-strain range
-/// ends earlier (about 0.05 h, where the contact radius is a third of the sphere's): the
+/// ends earlier (about 0.05 h, where the contact radius against the hull is a third of the
+/// sphere's, a fifth between two spheres): the
 /// report says so when an overlap passes it.
 pub const OVERLAP_LIMIT_OF_H: Real = 0.2;
 
@@ -266,8 +267,9 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
                 verdict: Verdict::Refused,
                 note: match met {
                     Some(c) => format!(
-                        "every count is met at C = {c:.2} (tried downwards in steps of 0.01): set \
-                         ice.field.concentration <= {c:.2}, or use smaller floes"
+                        "every count is met at C = {c:.2}, the highest in steps of 0.01 below \
+                         what was reached (lower ones were not tried): set \
+                         ice.field.concentration = {c:.2}, or use smaller floes"
                     ),
                     None => format!(
                         "no count plan within 0.1 below {:.4} is met: use smaller floes or a \
@@ -380,15 +382,14 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
             Ok(advance) => {
                 floe_overlap = floe_overlap.max(runner.sim.stats.max_overlap_m);
                 hull_overlap = hull_overlap.max(runner.sim.hull_forces.max_overlap_m);
-                if runner.progress.since_ship == 0 || advance == Advance::Finished {
-                    fastest = runner
-                        .sim
-                        .bodies
-                        .v
-                        .iter()
-                        .map(|v| v.norm())
-                        .fold(fastest, Real::max);
-                }
+                fastest = runner
+                    .sim
+                    .bodies
+                    .v
+                    .iter()
+                    .map(|v| v.norm_squared())
+                    .fold(fastest * fastest, Real::max)
+                    .sqrt();
                 if advance == Advance::Finished {
                     break;
                 }
@@ -408,7 +409,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
     report.rows.push(CheckRow {
         check: "finite state",
         value: match &blowup {
-            Some(_) => format!("blew up at step {}", run.steps),
+            Some(_) => format!("blew up after {} steps", run.steps),
             None => format!("finite through {} steps", run.steps),
         },
         limit: "no NaN, no Inf".into(),
@@ -455,7 +456,10 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
     if let Some(audit) = &run.energy {
         let through =
             audit.contact_damping_j + audit.contact_friction_j + audit.contact_stiffening_j;
-        let bound_j = dt / limits.contact_s * through;
+        // The audit's first-order term, and a second-order floor for contacts that dissipate
+        // nothing (e = 1, no friction), where the residual is the integrator's own.
+        let ratio = dt / limits.contact_s;
+        let bound_j = ratio * through + ratio * ratio * audit.ship_work_j.abs();
         report.figures.ship_work_j = audit.ship_work_j;
         report.figures.energy_residual_fraction = audit.residual_fraction;
         report.figures.energy_bound_fraction = if audit.ship_work_j != 0.0 {
@@ -472,7 +476,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
                 audit.ship_work_j
             ),
             limit: format!(
-                "<= (dt / t_c) x dissipated = {:.3} %",
+                "<= (dt / t_c) x dissipated + (dt / t_c)^2 x work = {:.3} %",
                 100.0 * report.figures.energy_bound_fraction
             ),
             verdict: if met_ice && audit.residual_j.abs() <= bound_j {
@@ -548,8 +552,9 @@ fn overlap_note(deepest_m: Real, h: Real, youngs_pa: Real, speed: Real) -> Strin
     if deepest_m > limit {
         let ratio = deepest_m / limit;
         format!(
-            "under {:.0} % of h needs ice.youngs_modulus_pa >= {:.2e} (overlap ~ E^-2/5) or a \
-             ship speed <= {:.3} m/s (~ U^4/5), or thicker floes",
+            "under {:.0} % of h needs, by the Hertz impact law, about \
+             ice.youngs_modulus_pa >= {:.2e} (overlap ~ E^-2/5) or a ship speed <= {:.3} m/s \
+             (~ U^4/5), or thicker floes",
             100.0 * OVERLAP_LIMIT_OF_H,
             youngs_pa * ratio.powf(2.5),
             speed / ratio.powf(1.25)

@@ -155,11 +155,18 @@ fn a_concentration_above_the_reachable_is_refused_with_what_was_reached() {
     assert_eq!(r.verdict(), Verdict::Refused);
     let row = r.row("ice field").unwrap();
     assert_eq!(row.verdict, Verdict::Refused);
-    assert!(
-        row.note.contains("ice.field.concentration <= 0."),
-        "{}",
-        row.note
-    );
+    // The number it names is one the generator meets.
+    let met = row
+        .note
+        .split("ice.field.concentration = ")
+        .nth(1)
+        .and_then(|t| t.split(',').next())
+        .unwrap_or_else(|| panic!("no concentration in: {}", row.note));
+    assert_eq!(met, "0.82", "{}", row.note);
+    let at = format!("ice.field.concentration={met}");
+    let loaded = scene::load_with("quick", &[at]).unwrap();
+    let spec = packice::ice_field::FieldSpec::from_scene(&loaded.scene);
+    assert!(packice::ice_field::generate(&spec, loaded.scene.seed).is_ok());
     assert!(
         r.row("finite state").is_none(),
         "a refused scene is not run"

@@ -171,6 +171,11 @@ pub fn state(
         )));
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::io("creating", dir, e))?;
+    // NOTE: the old key goes first, so that a stop between the two writes leaves a state
+    // without a key (made again) rather than a new state under an old key.
+    if key_path.exists() {
+        std::fs::remove_file(&key_path).map_err(|e| Error::io("removing", &key_path, e))?;
+    }
     runner.checkpoint().write(&path)?;
     let text = serde_json::to_string_pretty(&key).expect("a key serialises");
     std::fs::write(&key_path, text + "\n").map_err(|e| Error::io("writing", &key_path, e))?;

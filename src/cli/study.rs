@@ -449,7 +449,13 @@ where
     chart
         .configure_mesh()
         .x_desc("wall time of one run (s, one thread)")
-        .x_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&|v| {
+            if *v >= 10.0 {
+                format!("{v:.0}")
+            } else {
+                format!("{v}")
+            }
+        })
         .y_desc(format!("|error| vs {} (N), 95 % interval", s.reference))
         .label_style((font::FAMILY, 14))
         .draw()
@@ -475,12 +481,21 @@ where
 }
 
 /// Ticks of a log axis from `lo` to `hi`: 1, 2 and 5 times the powers of ten between them (a
-/// range within one decade has no power of ten to label).
+/// range within one decade has no power of ten to label), and 1 to 9 times where those give
+/// fewer than two.
 fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let coarse = ticks_of(lo, hi, &[1.0, 2.0, 5.0]);
+    if coarse.len() >= 2 {
+        return coarse;
+    }
+    ticks_of(lo, hi, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+}
+
+fn ticks_of(lo: f64, hi: f64, multiples: &[f64]) -> Vec<f64> {
     let mut ticks = Vec::new();
     let mut decade = 10f64.powf(lo.max(1e-12).log10().floor());
     while decade <= hi {
-        for m in [1.0, 2.0, 5.0] {
+        for &m in multiples {
             let t = m * decade;
             if t >= lo && t <= hi {
                 ticks.push(t);
@@ -504,5 +519,7 @@ mod tests {
         assert!(close(&t, &[200.0, 500.0]), "{t:?}");
         let t = log_ticks(0.5, 30.0);
         assert!(close(&t, &[0.5, 1.0, 2.0, 5.0, 10.0, 20.0]), "{t:?}");
+        let t = log_ticks(2.13, 4.8);
+        assert!(close(&t, &[3.0, 4.0]), "{t:?}");
     }
 }
