@@ -163,6 +163,33 @@ impl ContactShares<'_> {
     }
 }
 
+/// Counts sphere `i`'s contact with sphere `j` in `stats` from `i`'s side: a sleeping `j` is
+/// woken (through `sleeping`) and, only this side being evaluated, the contact counts once
+/// with its whole energy; between two active spheres each side adds half the energy and the
+/// pair is counted by its lower index.
+pub fn tally_pair(
+    stats: &mut ForceStats,
+    sleeping: Option<&SleepMask>,
+    i: usize,
+    j: usize,
+    energy: &ContactEnergy,
+) {
+    match sleeping {
+        Some(mask) if !mask.active[j] => {
+            mask.woken[j].store(true, Ordering::Relaxed);
+            mask.any_woken.store(true, Ordering::Relaxed);
+            stats.sphere_contacts += 1;
+            stats.energy.add(energy, 1.0);
+        }
+        _ => {
+            if i < j {
+                stats.sphere_contacts += 1;
+            }
+            stats.energy.add(energy, 0.5);
+        }
+    }
+}
+
 /// Which spheres take part in a step (those of awake bodies), and the inactive spheres that
 /// an active one touched (to be woken).
 pub struct SleepMask {
@@ -411,21 +438,7 @@ pub fn compute_forces(
                     stats.max_overlap_m = stats.max_overlap_m.max(overlap);
                     fi += c.force;
                     ti += torque;
-                    match sleeping {
-                        Some(mask) if !mask.active[j] => {
-                            mask.woken[j].store(true, Ordering::Relaxed);
-                            mask.any_woken.store(true, Ordering::Relaxed);
-                            stats.sphere_contacts += 1;
-                            // Only this side is evaluated.
-                            stats.energy.add(&c.energy, 1.0);
-                        }
-                        _ => {
-                            if i < j {
-                                stats.sphere_contacts += 1;
-                            }
-                            stats.energy.add(&c.energy, 0.5);
-                        }
-                    }
+                    tally_pair(&mut stats, sleeping, i, j, &c.energy);
                 }
                 // Only the walls within reach: the set bits of the mask.
                 let mut mask = near_walls[i];

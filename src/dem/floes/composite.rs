@@ -20,7 +20,7 @@ use crate::dem::neighbours::{NeighbourList, Part};
 use crate::dem::slices::disjoint_mut;
 use crate::dem::spheres::{
     ClumpContacts, ForceStats, SleepMask, SphereInteractions, SphereState, SphereView,
-    sphere_pair_force, sphere_wall_force, walls_within, walls_within_reach,
+    sphere_pair_force, sphere_wall_force, tally_pair, walls_within, walls_within_reach,
 };
 use crate::dem::walls::{MAX_WALLS, Wall};
 use crate::math::{Real, Rotation, Vector3};
@@ -412,21 +412,7 @@ impl CompositeContacts {
                         stats.max_overlap_m = stats.max_overlap_m.max(overlap);
                         fi += c.force;
                         ti += torque;
-                        match mask {
-                            Some(mask) if !mask.active[j] => {
-                                mask.woken[j].store(true, Ordering::Relaxed);
-                                mask.any_woken.store(true, Ordering::Relaxed);
-                                stats.sphere_contacts += 1;
-                                // Only this side is evaluated.
-                                stats.energy.add(&c.energy, 1.0);
-                            }
-                            _ => {
-                                if i < j {
-                                    stats.sphere_contacts += 1;
-                                }
-                                stats.energy.add(&c.energy, 0.5);
-                            }
-                        }
+                        tally_pair(&mut stats, mask, i, j, &c.energy);
                     }
                     let mut bits = near_walls[i];
                     while bits != 0 {
