@@ -32,6 +32,8 @@ pub enum Knob {
     FieldLength,
     /// `flow.model`: the embedded flow (still water or the potential flow).
     Flow,
+    /// `time.region_of_influence`: freezing the floes out of the hull's reach (off or on).
+    Region,
 }
 
 /// How a knob's reference value is chosen among the values tried.
@@ -47,12 +49,13 @@ enum Finest {
 
 impl Knob {
     /// Every knob, in the order `--help` lists them.
-    pub const ALL: [Knob; 5] = [
+    pub const ALL: [Knob; 6] = [
         Knob::Dt,
         Knob::FloeModel,
         Knob::SphereSpacing,
         Knob::FieldLength,
         Knob::Flow,
+        Knob::Region,
     ];
 
     /// The name on the command line.
@@ -63,6 +66,7 @@ impl Knob {
             Knob::SphereSpacing => "sphere_spacing",
             Knob::FieldLength => "field_length",
             Knob::Flow => "flow",
+            Knob::Region => "region",
         }
     }
 
@@ -79,6 +83,7 @@ impl Knob {
             Knob::SphereSpacing => "ice.composite_sphere_spacing",
             Knob::FieldLength => "ice.field.length_m",
             Knob::Flow => "flow.model",
+            Knob::Region => "time.region_of_influence",
         }
     }
 
@@ -110,6 +115,7 @@ impl Knob {
             Knob::SphereSpacing => &["0.5", "1.0"],
             Knob::FieldLength => &["6", "9", "12"],
             Knob::Flow => &["potential", "still"],
+            Knob::Region => &["off", "on"],
         }
     }
 
@@ -129,6 +135,7 @@ impl Knob {
             Knob::FieldLength => Finest::Largest,
             Knob::FloeModel => Finest::Named("composite"),
             Knob::Flow => Finest::Named("potential"),
+            Knob::Region => Finest::Named("off"),
         }
     }
 
@@ -145,9 +152,12 @@ impl Knob {
         } else {
             let allowed: &[&str] = match self {
                 Knob::FloeModel => &["composite", "rounded_plate"],
+                Knob::Region => &["off", "on"],
                 _ => &["still", "potential"],
             };
-            if allowed.contains(&text) {
+            if self == Knob::Region && allowed.contains(&text) {
+                Ok(toml::Value::Boolean(text == "on"))
+            } else if allowed.contains(&text) {
                 Ok(toml::Value::String(text.to_owned()))
             } else {
                 Err(format!(

@@ -32,14 +32,15 @@ pub struct Args {
     /// The setting varied: dt (time.dt_safety_factor; default values 0.1,0.2,0.4),
     /// floe_model (ice.floe_model; composite,rounded_plate), sphere_spacing
     /// (ice.composite_sphere_spacing; 0.5,1.0), field_length (ice.field.length_m; 6,9,12),
-    /// flow (flow.model; potential,still).
+    /// flow (flow.model; potential,still), region (time.region_of_influence; off,on).
     #[arg(long, value_parser = parse_knob)]
     knob: Knob,
     /// The values tried [default: the knob's, above].
     #[arg(long, value_delimiter = ',')]
     values: Option<Vec<String>>,
     /// The value the others are compared with [default: the finest: the smallest step or
-    /// spacing, the longest field, composite floes, the potential flow].
+    /// spacing, the longest field, composite floes, the potential flow, the region of
+    /// influence off].
     #[arg(long)]
     reference: Option<String>,
     /// The fields: one run per value and seed.

@@ -56,6 +56,11 @@ impl MeshCollider {
         })
     }
 
+    /// The mesh's bounding box in its own frame: least and largest corners, m.
+    pub fn local_bounds(&self) -> (Vector3, Vector3) {
+        (self.local_min, self.local_max)
+    }
+
     /// Whether `c` is within `reach` of the mesh's bounding box.
     pub fn near_box(&self, c: &Vector3, reach: Real) -> bool {
         let local = self.pose.inverse_transform_point(&Point3::from(*c)).coords;

@@ -10,6 +10,7 @@ pub mod energy;
 pub mod floes;
 pub mod footprints;
 pub mod hull_contact;
+pub mod influence;
 pub mod neighbours;
 pub mod plate_contact;
 pub mod slices;

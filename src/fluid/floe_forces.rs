@@ -172,4 +172,8 @@ impl<F: FlowField> ExternalForces for FloeFluidForces<F> {
     fn wakes(&self, b: &BodySet, i: usize, t: Real) -> bool {
         self.flow.moving_at(&b.x[i], t)
     }
+
+    fn drift_speed(&self, b: &BodySet, i: usize, t: Real) -> Real {
+        self.flow.sample(&b.x[i], t).velocity.norm()
+    }
 }

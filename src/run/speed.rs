@@ -18,7 +18,7 @@ use super::channel::{ChannelReport, FloeTop, channel_report};
 use super::world;
 use crate::dem::counters::StageSeconds;
 use crate::dem::energy::{EnergyAudit, EnergySnapshot};
-use crate::dem::floes::{FloeSim, FloeSimState};
+use crate::dem::floes::{FloeSim, FloeSimState, SleepRule};
 use crate::dem::walls::Wall;
 use crate::fluid::floe_forces::FloeFluidForces;
 use crate::fluid::hull_flow::{HullFlow, UnitFlowTable};
@@ -427,6 +427,11 @@ impl SpeedRunner {
         sim.external_every = sub;
         if scene.time.coasting {
             sim.activity.coast_margin_m = Some(COAST_MARGIN_FRACTION_OF_H * field.spec.thickness_m);
+        }
+        if scene.time.region_of_influence {
+            // The margin that wakes a sleeping floe near the hull: a frozen floe never comes
+            // that near.
+            sim.enable_region(SleepRule::default().hull_margin_m);
         }
         let mass0 = sim.bodies.mass.iter().sum();
         let dt_max = sim.dt;

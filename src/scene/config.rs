@@ -400,6 +400,9 @@ pub struct Time {
     /// Let floes that cannot touch anything during a coupling interval skip its DEM steps
     /// (moved once at its end; see docs/dem.md).
     pub coasting: bool,
+    /// Freeze the floes that can no longer reach the hull (the ship's region of influence;
+    /// see docs/dem.md): they stop and leave the step until a moving floe touches them.
+    pub region_of_influence: bool,
 }
 
 impl Default for Time {
@@ -410,6 +413,7 @@ impl Default for Time {
             duration_s: None,
             fluid_interval_s: Positive::new(1e-3).expect("constant"),
             coasting: true,
+            region_of_influence: false,
         }
     }
 }

@@ -56,12 +56,20 @@ pub struct Activity {
     /// Coasting, if enabled: the margin, m (see [`crate::dem::coasting`]).
     #[serde(skip)]
     pub coast_margin_m: Option<Real>,
+    /// The region of influence, if enabled: the margin about the hull's box, m (see
+    /// `region.rs`).
+    #[serde(skip)]
+    pub region_margin_m: Option<Real>,
     /// Per body: awake (all true without sleeping).
     pub(super) awake: Vec<bool>,
     /// Per body: how long it has been calm, s.
     pub(super) calm_time: Vec<Real>,
     /// Per floe: coasting through the current coupling interval.
     pub(super) coasting: Vec<bool>,
+    /// Per floe: frozen, out of the hull's reach (a sleeping floe; empty in the checkpoints
+    /// of before the region of influence: none frozen).
+    #[serde(default)]
+    pub(super) frozen: Vec<bool>,
     /// Per floe: awake and not coasting (what the DEM steps work on).
     #[serde(skip)]
     pub(super) active: Vec<bool>,
@@ -84,6 +92,9 @@ pub struct Activity {
     pub awake_body_steps: u64,
     /// Sum over steps of the coasting floes.
     pub coasting_body_steps: u64,
+    /// The floes woken by a touch in this step, ascending (with the region of influence on).
+    #[serde(skip)]
+    pub(super) struck: Vec<u32>,
     /// Floes moved by a catch-up since the last neighbour-list check, ascending.
     pub(super) moved_since_check: Vec<u32>,
     /// A floe woke since the last neighbour-list build (which built rows for the awake
@@ -97,9 +108,11 @@ impl Activity {
         Activity {
             sleep: None,
             coast_margin_m: None,
+            region_margin_m: None,
             awake: vec![true; nb],
             calm_time: vec![0.0; nb],
             coasting: vec![false; nb],
+            frozen: vec![false; nb],
             active: vec![true; nb],
             active_list: (0..nb as u32).collect(),
             awake_n: nb,
@@ -109,6 +122,7 @@ impl Activity {
             coast_violations: 0,
             awake_body_steps: 0,
             coasting_body_steps: 0,
+            struck: Vec::new(),
             moved_since_check: Vec::new(),
             list_stale: false,
         }
@@ -174,7 +188,7 @@ impl Activity {
     /// Restores the state of `saved`, keeping the rules (the derived sets are refreshed by
     /// the caller).
     pub(super) fn restore(&mut self, saved: Activity) {
-        let (sleep, coast) = (self.sleep, self.coast_margin_m);
+        let (sleep, coast, region) = (self.sleep, self.coast_margin_m, self.region_margin_m);
         let (active, active_list) = (
             std::mem::take(&mut self.active),
             std::mem::take(&mut self.active_list),
@@ -182,10 +196,12 @@ impl Activity {
         *self = Activity {
             sleep,
             coast_margin_m: coast,
+            region_margin_m: region,
             active,
             active_list,
             ..saved
         };
+        self.frozen.resize(self.awake.len(), false);
     }
 }
 
@@ -236,7 +252,7 @@ impl FloeSim {
     /// Puts floe `k` to sleep: frozen where it is (the sets are refreshed by the caller). Its
     /// spheres are posed where it rests, at rest, at the next pose stage: an obstacle for the
     /// floes still moving.
-    fn fall_asleep(&mut self, k: usize) {
+    pub(super) fn fall_asleep(&mut self, k: usize) {
         self.energy.slept_j += body_kinetic_energy(&self.bodies, k);
         self.activity.awake[k] = false;
         self.activity.calm_time[k] = 0.0;
@@ -253,6 +269,7 @@ impl FloeSim {
             return false;
         }
         a.awake[k] = true;
+        a.frozen[k] = false;
         a.list_stale = true;
         a.calm_time[k] = 0.0;
         self.held.stale[k] = true;
@@ -260,14 +277,23 @@ impl FloeSim {
     }
 
     /// The end of a step for the activity: calm floes fall asleep and touched or disturbed
-    /// ones wake; at the end of a coupling interval the coasting set is chosen afresh.
+    /// ones wake; at the end of a coupling interval the coasting floes are brought to the
+    /// current time, the floes out of the hull's reach are frozen (see `region.rs`) and the
+    /// coasting set is chosen afresh.
     pub(super) fn activity_stage(&mut self, external: &dyn ExternalForces) {
         if self.activity.sleep.is_some() {
             self.update_sleep(external);
         }
-        if self.activity.coast_margin_m.is_some() {
+        let coasting = self.activity.coast_margin_m.is_some();
+        if coasting {
             self.activity.coasting_body_steps += self.activity.coasting_n as u64;
-            if self.at_coupling_step() {
+        }
+        if self.at_coupling_step() {
+            if coasting {
+                self.end_coasting_interval();
+            }
+            self.update_region(external);
+            if coasting {
                 self.choose_coasting();
             }
         }
@@ -308,12 +334,8 @@ impl FloeSim {
     }
 
     /// At the end of a coupling interval: brings the coasting floes to the current time (a
-    /// calm one may fall asleep), then chooses the floes that coast through the next interval
-    /// (see [`crate::dem::coasting`]).
-    fn choose_coasting(&mut self) {
-        let Some(margin) = self.activity.coast_margin_m else {
-            return;
-        };
+    /// calm one may fall asleep).
+    fn end_coasting_interval(&mut self) {
         let interval_s = self.activity.coast_steps as Real * self.dt;
         for k in 0..self.bodies.len() {
             if self.activity.coasting[k] {
@@ -333,6 +355,20 @@ impl FloeSim {
             }
         }
         self.activity.coast_steps = 0;
+    }
+
+    /// Chooses the floes that coast through the next coupling interval (see
+    /// [`crate::dem::coasting`]).
+    fn choose_coasting(&mut self) {
+        let Some(margin) = self.activity.coast_margin_m else {
+            return;
+        };
+        if !self.activity.awake.contains(&true) {
+            // Nothing awake: nothing coasts (the approach and open water).
+            self.activity.coasting.fill(false);
+            self.refresh_activity();
+            return;
+        }
         let tau = self.external_every.max(1) as Real * self.dt;
         let b = &self.bodies;
         let a = &self.activity;
@@ -380,6 +416,13 @@ impl FloeSim {
         };
         let mut changed = false;
         let woken = self.contacts.take_woken(&self.spheres);
+        if self.activity.region_margin_m.is_some() {
+            // Struck in this step, though their own contact is not counted yet: the region
+            // leaves them moving.
+            self.activity.struck.clear();
+            self.activity.struck.extend(woken.iter().map(|&k| k as u32));
+            self.activity.struck.sort_unstable();
+        }
         // The floes that start taking part in the steps now.
         let mut joining = Vec::new();
         for k in woken {
@@ -397,11 +440,12 @@ impl FloeSim {
         if self.at_coupling_step() {
             let b = &self.bodies;
             let hull = self.hull.as_ref();
-            let awake = &self.activity.awake;
+            let (awake, frozen) = (&self.activity.awake, &self.activity.frozen);
             let disturbed: Vec<usize> = (0..b.len())
                 .into_par_iter()
                 .filter(|&k| {
                     !awake[k]
+                        && !frozen[k]
                         && (hull.is_some_and(|h| {
                             h.near_box(&b.x[k], 0.5 * self.size[k].norm() + rule.hull_margin_m)
                         }) || external.wakes(b, k, self.time))

@@ -42,6 +42,12 @@ pub trait ExternalForces: Sync {
     fn wakes(&self, _bodies: &BodySet, _i: usize, _t: Real) -> bool {
         false
     }
+
+    /// A bound on the speed the forcing alone can give body `i` near where it is (the
+    /// water's speed there), m/s, for the region of influence. The default: none.
+    fn drift_speed(&self, _bodies: &BodySet, _i: usize, _t: Real) -> Real {
+        0.0
+    }
 }
 
 /// No external forces (dry DEM).

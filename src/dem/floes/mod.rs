@@ -37,6 +37,7 @@ mod held;
 mod hull;
 mod plates;
 mod pose;
+mod region;
 
 pub use activity::{Activity, SleepRule};
 pub use builder::{FloeSimBuilder, composite_offsets};
