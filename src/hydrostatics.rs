@@ -14,7 +14,7 @@
 use serde::Serialize;
 
 use crate::hull::HullMesh;
-use crate::hull::submerged::{PlaneFrame, submerged};
+use crate::hull::submerged::{PlaneFrame, Submerged, submerged};
 pub use crate::hull::submerged::{displaced_volume, section_area, waterline_extent};
 use crate::math::{Point3, Real};
 
@@ -83,14 +83,8 @@ pub fn hydrostatics(
 ) -> Hydrostatics {
     let Particulars { lpp_m, beam_m } = particulars;
     let x_ref = 0.5 * lpp_m;
-    let frame = PlaneFrame::new(x_ref, draft_m, trim_rad);
-    let s = submerged(mesh, &frame);
-    let v = s.volume;
-    let centre = if v > 0.0 {
-        frame.body_coords(&Point3::from(s.moment / v))
-    } else {
-        frame.origin
-    };
+    let (frame, s) = submerged_at(mesh, particulars, draft_m, trim_rad);
+    let (v, centre) = (s.volume, centre_of_buoyancy(&frame, &s));
     let lcf_plane = if s.cap_area > 0.0 {
         s.cap_moment_x / s.cap_area
     } else {
@@ -128,6 +122,41 @@ pub fn hydrostatics(
         gm_t_m: centre.z + bm_t - kg_m,
         gm_l_m: centre.z + bm_l - kg_m,
     }
+}
+
+/// The waterplane at draft `draft_m` (m, at mid-Lpp) and trim `trim_rad`, and the integrals
+/// of the hull below it.
+fn submerged_at(
+    mesh: &HullMesh,
+    particulars: Particulars,
+    draft_m: Real,
+    trim_rad: Real,
+) -> (PlaneFrame, Submerged) {
+    let frame = PlaneFrame::new(0.5 * particulars.lpp_m, draft_m, trim_rad);
+    let s = submerged(mesh, &frame);
+    (frame, s)
+}
+
+/// The centre of the submerged volume in body coordinates (the plane's origin when none).
+fn centre_of_buoyancy(frame: &PlaneFrame, s: &Submerged) -> Point3 {
+    if s.volume > 0.0 {
+        frame.body_coords(&Point3::from(s.moment / s.volume))
+    } else {
+        frame.origin
+    }
+}
+
+/// The displaced volume (m^3) and the centre of buoyancy (body coordinates, m) at draft
+/// `draft_m` (m, at mid-Lpp) and trim `trim_rad`: the part of [`hydrostatics`] the ship's
+/// body needs every step, without the section and waterplane figures.
+pub fn buoyancy(
+    mesh: &HullMesh,
+    particulars: Particulars,
+    draft_m: Real,
+    trim_rad: Real,
+) -> (Real, Point3) {
+    let (frame, s) = submerged_at(mesh, particulars, draft_m, trim_rad);
+    (s.volume, centre_of_buoyancy(&frame, &s))
 }
 
 /// Why a floating equilibrium was not found.

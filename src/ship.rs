@@ -135,10 +135,9 @@ impl ShipBody {
         let (z0, z1) = (tank_z(0.0), tank_z(1.0));
         let t_mid = -z0 / (z1 - z0);
         let trim = (-up_body.x / up_body.z).atan();
-        let h =
-            hydrostatics::hydrostatics(mesh, self.particulars, t_mid, trim, rho, self.cog_body.z);
-        let f = Vector3::new(0.0, 0.0, rho * GRAVITY_MPS2 * h.volume_m3);
-        let b = self.to_tank(s, &Vector3::new(h.lcb_m, 0.0, h.kb_m));
+        let (volume, centre) = hydrostatics::buoyancy(mesh, self.particulars, t_mid, trim);
+        let f = Vector3::new(0.0, 0.0, rho * GRAVITY_MPS2 * volume);
+        let b = self.to_tank(s, &Vector3::new(centre.x, 0.0, centre.z));
         (f, (b - s.g).cross(&f))
     }
 

@@ -133,6 +133,9 @@ pub struct SpeedSummary {
     pub floe_steps: (u64, u64),
     pub neighbour_builds: usize,
     pub coast_violations: usize,
+    /// Floes frozen at the end, out of the hull's reach (absent in older folders).
+    #[serde(default)]
+    pub floes_frozen: usize,
     pub stage_seconds: StageSeconds,
     /// The coupled mode's CFD open-water resistance and what the coupling did (absent in
     /// runs on an embedded flow).
@@ -176,6 +179,7 @@ impl SpeedSummary {
             floe_steps: r.floe_steps,
             neighbour_builds: r.neighbour_builds,
             coast_violations: r.coast_violations,
+            floes_frozen: r.floes_frozen,
             stage_seconds: r.stage_seconds,
             coupled,
             energy: r.energy,

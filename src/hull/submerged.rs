@@ -50,11 +50,46 @@ pub(crate) struct Submerged {
     pub(crate) y_max: Real,
 }
 
+/// The most half-spaces a triangle is clipped to (each adds at most one corner).
+const MAX_SIDES: usize = 2;
+
+/// A convex polygon of at most 3 + [`MAX_SIDES`] corners, on the stack (the ship's body
+/// clips every triangle of the hull every coupling interval).
+#[derive(Clone, Copy)]
+struct Polygon {
+    corners: [Point3; 3 + MAX_SIDES],
+    len: usize,
+}
+
+impl Polygon {
+    fn triangle(corners: [Point3; 3]) -> Self {
+        let mut p = Polygon {
+            corners: [Point3::origin(); 3 + MAX_SIDES],
+            len: 3,
+        };
+        p.corners[..3].copy_from_slice(&corners);
+        p
+    }
+
+    fn as_slice(&self) -> &[Point3] {
+        &self.corners[..self.len]
+    }
+
+    fn push(&mut self, p: Point3) {
+        self.corners[self.len] = p;
+        self.len += 1;
+    }
+}
+
 /// Clips polygon `poly` to the half-space `side(p) <= 0`.
-fn clip(poly: &[Point3], side: impl Fn(&Point3) -> Real) -> Vec<Point3> {
-    let mut out = Vec::with_capacity(poly.len() + 1);
-    for i in 0..poly.len() {
-        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+fn clip(poly: &Polygon, side: impl Fn(&Point3) -> Real) -> Polygon {
+    let mut out = Polygon {
+        corners: poly.corners,
+        len: 0,
+    };
+    let corners = poly.as_slice();
+    for i in 0..corners.len() {
+        let (a, b) = (corners[i], corners[(i + 1) % corners.len()]);
         let (sa, sb) = (side(&a), side(&b));
         if sa <= 0.0 {
             out.push(a);
@@ -67,23 +102,25 @@ fn clip(poly: &[Point3], side: impl Fn(&Point3) -> Real) -> Vec<Point3> {
 }
 
 /// Calls `f(a, b, c)` for the fan triangles of every triangle of `mesh` clipped, in the
-/// coordinates `map`, to the half-spaces `sides(p) <= 0`.
+/// coordinates `map`, to the half-spaces `sides(p) <= 0` (at most [`MAX_SIDES`]).
 fn for_clipped_triangles(
     mesh: &HullMesh,
     map: impl Fn(&Point3) -> Point3,
     sides: &[&dyn Fn(&Point3) -> Real],
     mut f: impl FnMut(&Point3, &Point3, &Point3),
 ) {
+    assert!(sides.len() <= MAX_SIDES, "at most {MAX_SIDES} half-spaces");
     for t in 0..mesh.triangles.len() {
-        let mut poly: Vec<Point3> = mesh.corners(t).iter().map(&map).collect();
+        let mut poly = Polygon::triangle(mesh.corners(t).map(|p| map(&p)));
         for side in sides {
-            if poly.is_empty() {
+            if poly.len == 0 {
                 break;
             }
             poly = clip(&poly, side);
         }
-        for k in 1..poly.len().saturating_sub(1) {
-            f(&poly[0], &poly[k], &poly[k + 1]);
+        let corners = poly.as_slice();
+        for k in 1..corners.len().saturating_sub(1) {
+            f(&corners[0], &corners[k], &corners[k + 1]);
         }
     }
 }

@@ -92,6 +92,9 @@ pub struct SpeedRun {
     pub neighbour_builds: usize,
     /// Coasting floes touched before their interval ended (should be 0).
     pub coast_violations: usize,
+    /// Floes frozen at the end, out of the hull's reach (`time.region_of_influence`).
+    #[serde(default)]
+    pub floes_frozen: usize,
     /// The channel behind the ship at the end.
     pub channel: Option<ChannelReport>,
     /// Whether the speed ran to its end (not stopped).
@@ -760,6 +763,7 @@ impl SpeedRunner {
             ),
             neighbour_builds: self.sim.neighbour_builds(),
             coast_violations: self.sim.activity.coast_violations,
+            floes_frozen: self.sim.frozen_count(),
             channel,
             energy: p
                 .energy_start
