@@ -18,13 +18,18 @@ fn scene(model: &str) -> String {
 }
 
 fn resumed_equals_uninterrupted(model: &str) {
-    let text = scene(model);
-    let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-resume")).unwrap();
+    resumed_equals_uninterrupted_with(&scene(model), model, 0.25);
+}
+
+/// A run of `text` for `duration_s`, and the same run stopped a little after half way,
+/// checkpointed and resumed: they end in the same state, bit for bit.
+fn resumed_equals_uninterrupted_with(text: &str, model: &str, duration_s: f64) -> SpeedRunner {
+    let loaded = scene::parse(text, scene::SceneOrigin::Builtin("small-resume")).unwrap();
     let s = &loaded.scene;
     let hull = hull::from_scene(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     let prepared = Prepared::new(s, &hull, &field).unwrap();
-    let duration = Some(0.25);
+    let duration = Some(duration_s);
     let never = AtomicBool::new(false);
 
     let mut whole = SpeedRunner::new(s, &hull, &field, &prepared, 0.8, duration).unwrap();
@@ -73,6 +78,20 @@ fn resumed_equals_uninterrupted(model: &str) {
         a.step,
         whole.sim.hull_forces.contacts,
         whole.sim.awake_count()
+    );
+    whole
+}
+
+#[test]
+fn a_resumed_run_with_the_region_of_influence_ends_where_the_uninterrupted_one_does() {
+    // Sailed until the stern has passed the field, so that floes are frozen behind it (the
+    // frozen set is not saved: it is made afresh before it is read).
+    let text = scene("rounded_plate") + "\n[time]\nregion_of_influence = true\n";
+    let whole = resumed_equals_uninterrupted_with(&text, "rounded_plate", 3.5);
+    assert!(
+        whole.sim.frozen_count() > 5,
+        "{} floes frozen at the end",
+        whole.sim.frozen_count()
     );
 }
 

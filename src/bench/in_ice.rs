@@ -83,6 +83,8 @@ pub struct InIceReport {
     pub floes_awake_mean: Real,
     /// See `floes_awake_mean`.
     pub floes_awake_end: usize,
+    /// Floes frozen at the end, out of the hull's reach.
+    pub floes_frozen_end: usize,
     /// Wall seconds per stage over the stretch.
     pub stage_seconds: StageSeconds,
     /// Neighbour-list builds over the stretch.
@@ -253,6 +255,7 @@ pub fn measure(
         awake_floe_steps_per_s: awake as Real / wall_s,
         floes_awake_mean: awake_sum as Real / done.max(1) as Real,
         floes_awake_end: s.awake_count(),
+        floes_frozen_end: s.frozen_count(),
         stage_seconds: stages,
         neighbour_builds: s.neighbour_builds() - builds0,
         mean_ice_resistance_n,

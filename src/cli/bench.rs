@@ -40,6 +40,10 @@ pub struct Args {
         requires = "in_ice"
     )]
     for_s: f64,
+    /// Freeze the floes out of the hull's reach over the timed stretch (--in-ice;
+    /// `time.region_of_influence`); the state is the one made as the scene says.
+    #[arg(long, requires = "in_ice")]
+    region_of_influence: bool,
     /// Folder of the cached states (--in-ice); not committed: a `paper-c60` state is tens of MB.
     #[arg(long, default_value = "bench-cache", requires = "in_ice")]
     cache: PathBuf,
@@ -192,7 +196,7 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
             args.bow_in_ice,
             args.cache.display()
         );
-        let (runner, origin) = in_ice::state(
+        let (mut runner, origin) = in_ice::state(
             s,
             &loaded.source,
             &hull,
@@ -207,6 +211,9 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
         }
         if let Some(made) = origin.made_s {
             eprintln!("  made in {made:.0} s and cached");
+        }
+        if args.region_of_influence {
+            runner.enable_region();
         }
         Ok(in_ice::measure(
             runner,
@@ -244,8 +251,8 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
         100.0 * r.coasting_floe_steps as f64 / r.awake_floe_steps.max(1) as f64
     );
     println!(
-        "  floes awake: {:.0} on average, {} at the end; mean ice resistance {:.2} N",
-        r.floes_awake_mean, r.floes_awake_end, r.mean_ice_resistance_n
+        "  floes awake: {:.0} on average, {} at the end ({} frozen); mean ice resistance {:.2} N",
+        r.floes_awake_mean, r.floes_awake_end, r.floes_frozen_end, r.mean_ice_resistance_n
     );
     println!(
         "  stages: broad phase {:.3} s ({:.0} %, {} builds), forces {:.3} s ({:.0} %), integrate {:.3} s ({:.0} %), checks {:.3} s ({:.0} %), sleep {:.3} s ({:.0} %); the rest {:.0} %",

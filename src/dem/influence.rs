@@ -1,23 +1,26 @@
 //! The ship's region of influence: which floes can no longer reach the hull.
 //!
-//! Seen from the ship, sailing at `U` along a horizontal direction `d`, a floe that moves at
-//! most `u < U` drifts aft at `U - u` or faster and sideways at `u` or slower. Let the hull's
-//! horizontal bounding box (widened by a margin) run aft to the stern plane and span the band
-//! `[lat_min, lat_max]` across `d`. A floe whose bounding circle (radius `rho` about its
-//! centre) reaches `a` past the stern plane and lies `g` outside the band can overlap the box
-//! only while its front is still ahead of the stern, that is for at most `a / (U - u)`, and
-//! it needs `g / u` to cross into the band; so it can never touch the hull when
+//! Seen from the ship, sailing at `U` along a horizontal direction `d`, a floe whose points
+//! move at most `u < U` drifts aft at `U - u` or faster. Every point of the hull's bounding
+//! box is ahead of its stern plane (the least coordinate along `d` of the box's corners), and
+//! the box moves on at `U` or faster; so a floe wholly aft of that plane (its bounding
+//! circle, radius `rho` about its centre, widened by a margin) and slower than the ship can
+//! never touch the hull:
 //!
 //! ```text
-//! u < U   and   (a <= 0   or   g > u a / (U - u))
+//! u < U   and   d . c + rho + margin <= stern
 //! ```
 //!
-//! (`a <= 0`: the floe is wholly aft of the stern and slower than the ship). The region of
-//! influence is the rest. `u` is the floe's speed bound: the fastest its points move (centre
-//! and spin), plus what its held force adds over the interval and the speed of the water
-//! around it, doubled for the floes it may strike (an impact with restitution `e <= 1` gives
-//! the struck floe at most `(1 + e)` times the striker's speed: the bound `coasting.rs` uses),
-//! with the struck floe's extent added to the reach.
+//! The region of influence is the rest. `u` is the floe's speed bound: the fastest its
+//! points move (centre and spin), plus what its held force adds over the interval and the
+//! speed of the water around it, doubled for the floes it may strike (an impact with
+//! restitution `e <= 1` gives the struck floe at most `(1 + e)` times the striker's speed:
+//! the bound `coasting.rs` uses), with the struck floe's extent added to `rho`.
+//!
+//! A floe beside the hull, however slow, stays in the region until the stern has passed it:
+//! the floes the hull pushes aside meet it there, and stopping it would pack them against
+//! the hull (measured: a rule that also froze the floes too far aside to close in before the
+//! stern passed made `quick` slower, with more contacts and rebuilds, for fewer floe-steps).
 
 use super::hull_contact::MeshCollider;
 use crate::math::{Point3, Real, Vector2, Vector3};
@@ -31,8 +34,6 @@ pub struct ShipPath {
     speed_mps: Real,
     /// The stern plane: the least `along` coordinate of the box, m.
     stern_m: Real,
-    /// The box's band across `along`: least and largest coordinate along the normal, m.
-    band_m: (Real, Real),
 }
 
 impl ShipPath {
@@ -45,13 +46,8 @@ impl ShipPath {
             return None;
         }
         let along = v / speed;
-        let normal = Vector2::new(-along.y, along.x);
         let (lo, hi) = hull.local_bounds();
-        let (mut stern, mut band, mut reach) = (
-            Real::INFINITY,
-            (Real::INFINITY, -Real::INFINITY),
-            0.0 as Real,
-        );
+        let (mut stern, mut reach) = (Real::INFINITY, 0.0 as Real);
         for corner in 0..8 {
             let pick = |k: usize, axis: usize| {
                 if k >> axis & 1 == 0 {
@@ -64,8 +60,6 @@ impl ShipPath {
             reach = reach.max(local.norm());
             let p = (hull.pose * Point3::from(local)).coords.xy();
             stern = stern.min(along.dot(&p));
-            let s = normal.dot(&p);
-            band = (band.0.min(s), band.1.max(s));
         }
         // The box's points move with the frame's origin and turn with the hull.
         let slowest = along.dot(&v) - hull.angular_velocity.norm() * reach;
@@ -73,13 +67,12 @@ impl ShipPath {
             along,
             speed_mps: slowest,
             stern_m: stern,
-            band_m: band,
         })
     }
 
     /// Whether a floe with centre `centre` and bounding radius `reach_m` (m), whose points
-    /// move at most `speed_mps`, can never come within `margin_m` of the hull's box (see the
-    /// module's notes).
+    /// move at most `speed_mps`, can never come within `margin_m` of the hull's box: it is
+    /// slower than the ship and wholly aft of the stern plane (see the module's notes).
     pub fn out_of_reach(
         &self,
         centre: &Vector3,
@@ -87,19 +80,9 @@ impl ShipPath {
         speed_mps: Real,
         margin_m: Real,
     ) -> bool {
-        let u = speed_mps;
         // (A NaN speed is never out of reach.)
-        if u.is_nan() || u >= self.speed_mps {
-            return false;
-        }
-        let c = centre.xy();
-        let ahead = self.along.dot(&c) + reach_m + margin_m - self.stern_m;
-        if ahead <= 0.0 {
-            return true;
-        }
-        let s = Vector2::new(-self.along.y, self.along.x).dot(&c);
-        let outside = (self.band_m.0 - (s + reach_m)).max(s - reach_m - self.band_m.1) - margin_m;
-        outside > u * ahead / (self.speed_mps - u)
+        speed_mps < self.speed_mps
+            && self.along.dot(&centre.xy()) + reach_m + margin_m <= self.stern_m
     }
 }
 
@@ -107,13 +90,12 @@ impl ShipPath {
 mod tests {
     use super::*;
 
-    /// A path along +x at `u`, stern at x = 0, band |y| <= 1.
+    /// A path along +x at `u`, stern at x = 0.
     fn path(u: Real) -> ShipPath {
         ShipPath {
             along: Vector2::x(),
             speed_mps: u,
             stern_m: 0.0,
-            band_m: (-1.0, 1.0),
         }
     }
 
@@ -124,12 +106,12 @@ mod tests {
         assert!(p.out_of_reach(&behind, 0.1, 0.9, 0.1));
         // Faster than the ship: it may catch up.
         assert!(!p.out_of_reach(&behind, 0.1, 1.0, 0.1));
-        // Its front within the margin of the stern plane, in the band: reachable.
+        assert!(!p.out_of_reach(&behind, 0.1, Real::NAN, 0.1));
+        // Its front within the margin of the stern plane: reachable.
         assert!(!p.out_of_reach(&Vector3::new(-0.15, 0.0, 0.0), 0.1, 0.0, 0.1));
-        // Ahead in the band: the ship comes to it.
+        // Ahead of the stern, in the band or far aside: the region.
         assert!(!p.out_of_reach(&Vector3::new(3.0, 0.5, 0.0), 0.1, 0.0, 0.1));
-        // Ahead but outside the band and at rest: never.
-        assert!(p.out_of_reach(&Vector3::new(3.0, 1.5, 0.0), 0.1, 0.0, 0.1));
+        assert!(!p.out_of_reach(&Vector3::new(3.0, 5.0, 0.0), 0.1, 0.0, 0.1));
     }
 
     /// Against the trajectories: a floe judged out of reach, moving in any direction at its
@@ -154,12 +136,12 @@ mod tests {
         let mut both = [0, 0];
         for &(x, y) in &[
             (-0.3, 0.0),
-            (1.0, 1.6),
-            (2.0, 1.3),
+            (-0.16, 0.5),
+            (-2.0, 1.3),
             (0.5, -2.0),
             (3.5, 1.25),
         ] {
-            for &u in &[0.0, 0.2, 0.5, 0.8] {
+            for &u in &[0.0, 0.2, 0.5, 0.8, 0.99] {
                 let c = Vector2::new(x, y);
                 let out = p.out_of_reach(&Vector3::new(x, y, 0.0), reach, u, margin);
                 let any = (0..64).any(|k| {

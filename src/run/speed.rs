@@ -431,15 +431,11 @@ impl SpeedRunner {
         if scene.time.coasting {
             sim.activity.coast_margin_m = Some(COAST_MARGIN_FRACTION_OF_H * field.spec.thickness_m);
         }
-        if scene.time.region_of_influence {
-            // The margin that wakes a sleeping floe near the hull: a frozen floe never comes
-            // that near.
-            sim.enable_region(SleepRule::default().hull_margin_m);
-        }
+        let region = scene.time.region_of_influence;
         let mass0 = sim.bodies.mass.iter().sum();
         let dt_max = sim.dt;
         let energy_start = sim.energy_snapshot();
-        Ok(SpeedRunner {
+        let mut runner = SpeedRunner {
             speed_mps: speed,
             steps: (end_time / sim.dt).ceil() as usize,
             sim,
@@ -478,7 +474,18 @@ impl SpeedRunner {
                 Flow::Openfoam(_) => ShipDriver::Cfd,
                 _ => ShipDriver::Embedded,
             },
-        })
+        };
+        if region {
+            runner.enable_region();
+        }
+        Ok(runner)
+    }
+
+    /// Freezes the floes that can no longer reach the hull from now on (see
+    /// [`crate::dem::influence`]), with the sleeping floes' hull margin: a frozen floe never
+    /// comes as near as the distance that wakes a sleeping one.
+    pub fn enable_region(&mut self) {
+        self.sim.enable_region(SleepRule::default().hull_margin_m);
     }
 
     /// What a restart needs to continue this speed bit for bit (the wall time so far

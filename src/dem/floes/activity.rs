@@ -66,9 +66,10 @@ pub struct Activity {
     pub(super) calm_time: Vec<Real>,
     /// Per floe: coasting through the current coupling interval.
     pub(super) coasting: Vec<bool>,
-    /// Per floe: frozen, out of the hull's reach (a sleeping floe; empty in the checkpoints
-    /// of before the region of influence: none frozen).
-    #[serde(default)]
+    /// Per floe: frozen, out of the hull's reach (a sleeping floe). Derived: set afresh for
+    /// every sleeping floe when the external forces are evaluated, before anything reads it,
+    /// so a restart (which starts with none) goes on bit for bit.
+    #[serde(skip)]
     pub(super) frozen: Vec<bool>,
     /// Per floe: awake and not coasting (what the DEM steps work on).
     #[serde(skip)]
@@ -276,10 +277,11 @@ impl FloeSim {
         true
     }
 
-    /// The end of a step for the activity: calm floes fall asleep and touched or disturbed
-    /// ones wake; at the end of a coupling interval the coasting floes are brought to the
-    /// current time, the floes out of the hull's reach are frozen (see `region.rs`) and the
-    /// coasting set is chosen afresh.
+    /// The end of a step for the activity: touched floes wake; when the external forces are
+    /// evaluated the floes out of the hull's reach are frozen (see `region.rs`) and the
+    /// others disturbed by the flow or the hull wake; calm floes fall asleep; at the end of a
+    /// coupling interval the coasting floes are brought to the current time and the coasting
+    /// set is chosen afresh.
     pub(super) fn activity_stage(&mut self, external: &dyn ExternalForces) {
         if self.activity.sleep.is_some() {
             self.update_sleep(external);
@@ -288,14 +290,9 @@ impl FloeSim {
         if coasting {
             self.activity.coasting_body_steps += self.activity.coasting_n as u64;
         }
-        if self.at_coupling_step() {
-            if coasting {
-                self.end_coasting_interval();
-            }
-            self.update_region(external);
-            if coasting {
-                self.choose_coasting();
-            }
+        if coasting && self.at_coupling_step() {
+            self.end_coasting_interval();
+            self.choose_coasting();
         }
     }
 
@@ -436,8 +433,10 @@ impl FloeSim {
             }
         }
         // The flow and the hull's approach wake floes; both change slowly, so they are looked
-        // at when the external forces are evaluated.
+        // at when the external forces are evaluated, after the floes out of the hull's reach
+        // are frozen (which they do not wake).
         if self.at_coupling_step() {
+            self.update_region(external);
             let b = &self.bodies;
             let hull = self.hull.as_ref();
             let (awake, frozen) = (&self.activity.awake, &self.activity.frozen);

@@ -1,6 +1,6 @@
 //! The region of influence in the floe engine (the bound is in [`crate::dem::influence`]):
-//! when the external forces are evaluated, the floes that can no longer reach the hull are
-//! frozen. A frozen floe is a sleeping one (stopped, its kinetic energy booked with the
+//! when the external forces are evaluated (after the touched floes woke, before the flow and
+//! the hull's approach wake others), the floes that can no longer reach the hull are frozen. A frozen floe is a sleeping one (stopped, its kinetic energy booked with the
 //! sleeping floes', out of the integration and the force sums, an obstacle in the broad
 //! phase) that neither the flow nor the hull's approach wakes; it wakes when a moving floe
 //! touches it, as a sleeping floe does, and thaws back to sleeping when the bound no longer
@@ -84,6 +84,7 @@ impl FloeSim {
             self.activity.frozen[k] = freeze;
         }
         if stopped {
+            // Out of the steps from now on (the calm floes' pass that follows included).
             self.refresh_activity();
         }
     }
