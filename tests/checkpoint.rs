@@ -18,12 +18,18 @@ fn scene(model: &str) -> String {
 }
 
 fn resumed_equals_uninterrupted(model: &str) {
-    resumed_equals_uninterrupted_with(&scene(model), model, 0.25);
+    resumed_equals_uninterrupted_with(&scene(model), model, 0.25, 0.5);
 }
 
-/// A run of `text` for `duration_s`, and the same run stopped a little after half way,
-/// checkpointed and resumed: they end in the same state, bit for bit.
-fn resumed_equals_uninterrupted_with(text: &str, model: &str, duration_s: f64) -> SpeedRunner {
+/// A run of `text` for `duration_s`, and the same run stopped a little after the fraction
+/// `split` of its steps, checkpointed and resumed: they end in the same state, bit for bit.
+/// Returns the uninterrupted run and the stopped one as it was saved.
+fn resumed_equals_uninterrupted_with(
+    text: &str,
+    model: &str,
+    duration_s: f64,
+    split: f64,
+) -> (SpeedRunner, SpeedRunner) {
     let loaded = scene::parse(text, scene::SceneOrigin::Builtin("small-resume")).unwrap();
     let s = &loaded.scene;
     let hull = hull::from_scene(&loaded).unwrap().unwrap();
@@ -39,12 +45,11 @@ fn resumed_equals_uninterrupted_with(text: &str, model: &str, duration_s: f64) -
     );
 
     let mut first = SpeedRunner::new(s, &hull, &field, &prepared, 0.8, duration).unwrap();
-    let half = first.total_steps() / 2 + 7;
+    let half = (first.total_steps() as f64 * split) as usize + 7;
     assert_eq!(first.advance(half, &never).unwrap(), Advance::Paused);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("U0.800.ckpt");
     first.checkpoint().write(&path).unwrap();
-    drop(first);
 
     let mut second = SpeedRunner::new(s, &hull, &field, &prepared, 0.8, duration).unwrap();
     second
@@ -69,6 +74,12 @@ fn resumed_equals_uninterrupted_with(text: &str, model: &str, duration_s: f64) -
     assert_eq!(whole.sim.bodies.x, second.sim.bodies.x);
     assert_eq!(whole.sim.bodies.q, second.sim.bodies.q);
     assert_eq!(whole.sim.bodies.l, second.sim.bodies.l);
+    let flags = |r: &SpeedRunner| -> Vec<(bool, bool)> {
+        (0..r.sim.bodies.len())
+            .map(|k| (r.sim.is_awake(k), r.sim.is_frozen(k)))
+            .collect()
+    };
+    assert_eq!(flags(&whole), flags(&second), "awake and frozen floes");
     assert_eq!(a.ship, b.ship);
     // The energy audit goes on through the restart.
     assert_eq!(a.energy_start, b.energy_start);
@@ -79,7 +90,7 @@ fn resumed_equals_uninterrupted_with(text: &str, model: &str, duration_s: f64) -
         whole.sim.hull_forces.contacts,
         whole.sim.awake_count()
     );
-    whole
+    (whole, first)
 }
 
 #[test]
@@ -87,11 +98,11 @@ fn a_resumed_run_with_the_region_of_influence_ends_where_the_uninterrupted_one_d
     // Sailed until the stern has passed the field, so that floes are frozen behind it (the
     // frozen set is not saved: it is made afresh before it is read).
     let text = scene("rounded_plate") + "\n[time]\nregion_of_influence = true\n";
-    let whole = resumed_equals_uninterrupted_with(&text, "rounded_plate", 3.5);
+    let (_, saved) = resumed_equals_uninterrupted_with(&text, "rounded_plate", 4.0, 0.85);
     assert!(
-        whole.sim.frozen_count() > 5,
-        "{} floes frozen at the end",
-        whole.sim.frozen_count()
+        saved.sim.frozen_count() > 0,
+        "{} floes frozen when the checkpoint was written",
+        saved.sim.frozen_count()
     );
 }
 

@@ -232,3 +232,33 @@ fn a_frozen_floe_wakes_when_struck_and_the_impact_is_unchanged() {
         "struck floe's velocity with and without the region"
     );
 }
+
+/// `ShipPath::of` on a box yawed by 30 degrees, sailing along +x: the stern plane is the
+/// least x of its posed corners, and a turning box's slowest point sets the speed.
+#[test]
+fn the_path_is_the_posed_box_and_its_slowest_point() {
+    use packice::dem::influence::ShipPath;
+    let mut hull = box_hull(0.0, 1.0);
+    let yaw = Rotation::from_axis_angle(&Vector3::z_axis(), 30f64.to_radians());
+    hull.pose = Pose::from_parts(Vector3::new(2.0, 0.5, 0.002).into(), yaw);
+    // The box's corners (x and y in +-0.15, z 0 to 0.1) posed: the least x.
+    let stern = [-0.15, 0.15]
+        .iter()
+        .flat_map(|&x| [-0.15, 0.15].map(|y| (yaw * Vector3::new(x, y, 0.0)).x + 2.0))
+        .fold(Real::INFINITY, Real::min);
+    let path = ShipPath::of(&hull).expect("a moving hull");
+    let (reach, margin) = (0.1, 0.05);
+    let at = |x: Real| Vector3::new(x, 3.0, 0.0);
+    assert!(path.out_of_reach(&at(stern - reach - margin - 1e-9), reach, 0.0, margin));
+    assert!(!path.out_of_reach(&at(stern - reach - margin + 1e-9), reach, 0.0, margin));
+    // Turning at 1 rad/s: the farthest corner (0.15, 0.15, 0.1) from the origin, 0.235 m
+    // away, may move aft relative to it at 0.235 m/s, so a floe at 0.8 m/s may catch up.
+    assert!(path.out_of_reach(&at(0.0), reach, 0.8, margin));
+    hull.angular_velocity = Vector3::new(0.0, 0.0, 1.0);
+    let turning = ShipPath::of(&hull).expect("still moving forward");
+    assert!(!turning.out_of_reach(&at(0.0), reach, 0.8, margin));
+    assert!(turning.out_of_reach(&at(0.0), reach, 0.7, margin));
+    // Standing still or backing: no floe is out of reach.
+    hull.velocity = Vector3::zeros();
+    assert!(ShipPath::of(&hull).is_none());
+}

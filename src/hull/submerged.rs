@@ -53,18 +53,24 @@ pub(crate) struct Submerged {
 /// The most half-spaces a triangle is clipped to (each adds at most one corner).
 const MAX_SIDES: usize = 2;
 
-/// A convex polygon of at most 3 + [`MAX_SIDES`] corners, on the stack (the ship's body
-/// clips every triangle of the hull every coupling interval).
+/// Room for the corners of a triangle clipped to [`MAX_SIDES`] half-spaces. A clip keeps the
+/// k corners inside and adds one per sign change around the polygon, at most 2 min(k, n - k):
+/// a triangle gives at most 4 corners, a quadrilateral 6 (a convex one 5; rounding can make
+/// a near-degenerate one alternate), so two sides need 6; one slot per corner of 3 per side.
+const CAPACITY: usize = 3 + 3 * MAX_SIDES;
+
+/// A polygon of at most [`CAPACITY`] corners, on the stack (the ship's body clips every
+/// triangle of the hull every coupling interval).
 #[derive(Clone, Copy)]
 struct Polygon {
-    corners: [Point3; 3 + MAX_SIDES],
+    corners: [Point3; CAPACITY],
     len: usize,
 }
 
 impl Polygon {
     fn triangle(corners: [Point3; 3]) -> Self {
         let mut p = Polygon {
-            corners: [Point3::origin(); 3 + MAX_SIDES],
+            corners: [Point3::origin(); CAPACITY],
             len: 3,
         };
         p.corners[..3].copy_from_slice(&corners);
