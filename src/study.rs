@@ -150,22 +150,19 @@ impl Knob {
                 )),
             }
         } else {
-            let allowed: &[&str] = match self {
-                Knob::FloeModel => &["composite", "rounded_plate"],
-                Knob::Region => &["off", "on"],
-                _ => &["still", "potential"],
-            };
-            if self == Knob::Region && allowed.contains(&text) {
-                Ok(toml::Value::Boolean(text == "on"))
-            } else if allowed.contains(&text) {
-                Ok(toml::Value::String(text.to_owned()))
-            } else {
-                Err(format!(
+            // A named knob's values are its defaults, all of them.
+            let allowed = self.default_values();
+            if !allowed.contains(&text) {
+                return Err(format!(
                     "`{text}` is not a value of knob {} (one of: {})",
                     self.name(),
                     allowed.join(", ")
-                ))
+                ));
             }
+            Ok(match self {
+                Knob::Region => toml::Value::Boolean(text == "on"),
+                _ => toml::Value::String(text.to_owned()),
+            })
         }
     }
 

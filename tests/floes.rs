@@ -224,18 +224,7 @@ fn plough(sleeping: bool) -> (Vec<Vector3>, Vector3, u64) {
             );
         }
     }
-    let plough_mesh = {
-        let station = |x: Real| {
-            [0.0, 0.05, 0.1]
-                .iter()
-                .map(|&z| Point3::new(x, 0.15, z))
-                .collect()
-        };
-        Offsets {
-            points: vec![station(-0.15), station(0.15)],
-        }
-        .to_mesh()
-    };
+    let plough_mesh = box_mesh(0.15, 0.15, &[0.0, 0.05, 0.1]);
     let start = Pose::from_parts(Vector3::new(-1.0, 0.0, 0.002).into(), Rotation::identity());
     let mut collider = MeshCollider::new(&plough_mesh, start, pair(ICE, RIGID, 0.4)).unwrap();
     let speed = 0.3;

@@ -15,7 +15,6 @@ use packice::dem::floes::{ExternalForces, FloeSim, FloeSimBuilder, SleepRule};
 use packice::dem::hull_contact::MeshCollider;
 use packice::dem::spheres::SphereInteractions;
 use packice::dem::walls::Wall;
-use packice::hull::Offsets;
 use packice::math::{Point3, Pose, Real, Rotation, Vector3};
 
 const H: Real = 0.02;
@@ -27,16 +26,7 @@ const DRAG_PER_S: Real = 5.0;
 
 /// A 0.3 m wide, 0.3 m long box hull at x0 moving along +x at `speed`.
 fn box_hull(x0: Real, speed: Real) -> MeshCollider {
-    let station = |x: Real| {
-        [0.0, 0.05, 0.1]
-            .iter()
-            .map(|&z| Point3::new(x, 0.15, z))
-            .collect()
-    };
-    let mesh = Offsets {
-        points: vec![station(-0.15), station(0.15)],
-    }
-    .to_mesh();
+    let mesh = box_mesh(0.15, 0.15, &[0.0, 0.05, 0.1]);
     let start = Pose::from_parts(Vector3::new(x0, 0.0, 0.002).into(), Rotation::identity());
     let mut collider = MeshCollider::new(&mesh, start, pair(ICE, RIGID, 0.4)).unwrap();
     collider.velocity = Vector3::new(speed, 0.0, 0.0);

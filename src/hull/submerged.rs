@@ -50,7 +50,7 @@ pub(crate) struct Submerged {
     pub(crate) y_max: Real,
 }
 
-/// The most half-spaces a triangle is clipped to (each adds at most one corner).
+/// The most half-spaces a triangle is clipped to.
 const MAX_SIDES: usize = 2;
 
 /// Room for the corners of a triangle clipped to [`MAX_SIDES`] half-spaces. A clip keeps the

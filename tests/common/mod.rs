@@ -2,8 +2,8 @@
 #![allow(dead_code)]
 
 use packice::dem::contact_law::{DampingRule, Elastic, MaterialPair, StiffnessModel};
-use packice::hull::ParametricHull;
-use packice::math::Real;
+use packice::hull::{HullMesh, Offsets, ParametricHull};
+use packice::math::{Point3, Real};
 
 /// Model ice of the paper: E = 200 MPa, nu = 0.3.
 pub const ICE: Elastic = Elastic {
@@ -219,4 +219,14 @@ pub fn free_endpoint() -> String {
         .unwrap()
         .port();
     format!("tcp://127.0.0.1:{port}")
+}
+
+/// A closed box 2 `half_length` x 2 `half_width` (m), its two end stations through the
+/// heights `z` (m, ascending): the plough the floe tests drive through a field.
+pub fn box_mesh(half_length: Real, half_width: Real, z: &[Real]) -> HullMesh {
+    let station = |x: Real| z.iter().map(|&z| Point3::new(x, half_width, z)).collect();
+    Offsets {
+        points: vec![station(-half_length), station(half_length)],
+    }
+    .to_mesh()
 }

@@ -242,6 +242,14 @@ impl FloeSim {
             .activity_changed(&self.activity, &self.spheres, &changed);
     }
 
+    /// A bound on how fast floe `k`'s points move over the next `tau_s` under its present
+    /// force: its centre's speed, its corners' from its spin, and what the force adds, m/s.
+    pub(super) fn speed_bound(&self, k: usize, tau_s: Real) -> Real {
+        let b = &self.bodies;
+        let spin = b.w[k].norm() * 0.5 * self.size[k].norm();
+        b.v[k].norm() + spin + (b.f[k] / b.mass[k]).norm() * tau_s
+    }
+
     /// Whether floe `k` moves slower than the rule's speed (its centre, and its corners
     /// through its spin).
     fn is_calm(&self, k: usize, rule: &SleepRule) -> bool {
@@ -371,10 +379,9 @@ impl FloeSim {
         let a = &self.activity;
         let hull = self.hull.as_ref();
         let hull_speed = hull.map_or(0.0, |h| h.max_point_speed());
-        let spin = |k: usize| b.w[k].norm() * 0.5 * self.size[k].norm();
         let fastest = (0..b.len())
             .filter(|&k| a.awake[k])
-            .map(|k| b.v[k].norm() + spin(k))
+            .map(|k| self.speed_bound(k, 0.0))
             .fold(0.0, Real::max);
         let v_cap = 2.0 * (hull_speed + fastest);
         let on_hull = self.floes_on_hull();
@@ -382,7 +389,7 @@ impl FloeSim {
         let floes: Vec<CoastFloe> = (0..b.len())
             .map(|k| {
                 let reach = 0.5 * self.size[k].norm();
-                let speed = b.v[k].norm() + spin(k) + (b.f[k] / b.mass[k]).norm() * tau;
+                let speed = self.speed_bound(k, tau);
                 let closing = (speed + v_cap) * tau + margin;
                 // A sleeping floe is farther from the hull than the margin that wakes one.
                 let may_reach = a.awake[k] || a.sleep.is_none_or(|r| closing >= r.hull_margin_m);

@@ -1,8 +1,9 @@
 //! The region of influence in the floe engine (the bound is in [`crate::dem::influence`]):
 //! when the external forces are evaluated (after the touched floes woke, before the flow and
-//! the hull's approach wake others), the floes that can no longer reach the hull are frozen. A frozen floe is a sleeping one (stopped, its kinetic energy booked with the
-//! sleeping floes', out of the integration and the force sums, an obstacle in the broad
-//! phase) that neither the flow nor the hull's approach wakes; it wakes when a moving floe
+//! the hull's approach wake others), the floes that can no longer reach the hull are frozen.
+//! A frozen floe is a sleeping one (stopped, its kinetic energy booked with the sleeping
+//! floes', out of the integration and the force sums, an obstacle in the broad phase) that
+//! neither the flow nor the hull's approach wakes; it wakes when a moving floe
 //! touches it, as a sleeping floe does, and thaws back to sleeping when the bound no longer
 //! holds (the water around it speeds up, the ship turns or stops). Awake floes in a contact,
 //! just struck or touching the hull are left moving, and coasting ones are looked at when
@@ -32,13 +33,9 @@ impl FloeSim {
     }
 
     /// Freezes the floes that can no longer reach the hull and thaws the frozen ones that
-    /// may again (see the module's notes).
+    /// may again (see the module's notes); a part of the sleeping stage.
     pub(super) fn update_region(&mut self, external: &dyn ExternalForces) {
-        let (Some(margin), Some(hull), true) = (
-            self.activity.region_margin_m,
-            self.hull.as_ref(),
-            self.activity.sleep.is_some(),
-        ) else {
+        let (Some(margin), Some(hull)) = (self.activity.region_margin_m, self.hull.as_ref()) else {
             return;
         };
         let path = ShipPath::of(hull);
@@ -61,17 +58,11 @@ impl FloeSim {
                 {
                     return None;
                 }
-                let reach = 0.5 * size[k].norm();
-                let own = if awake {
-                    b.v[k].norm() + b.w[k].norm() * reach + (b.f[k] / b.mass[k]).norm() * tau
-                } else {
-                    0.0
-                };
+                let own = if awake { self.speed_bound(k, tau) } else { 0.0 };
                 // Doubled for the floes it may strike, whose extent is added to its reach.
                 let bound = 2.0 * (own + external.drift_speed(b, k, t));
-                let out = path.is_some_and(|p| {
-                    p.out_of_reach(&b.x[k], reach + 2.0 * reach_max, bound, margin)
-                });
+                let reach = 0.5 * size[k].norm() + 2.0 * reach_max;
+                let out = path.is_some_and(|p| p.out_of_reach(&b.x[k], reach, bound, margin));
                 (out != a.frozen[k]).then_some((k, out))
             })
             .collect();
