@@ -52,6 +52,7 @@ def speed_stats(run_dir, speed, bow=None):
         "mean_n": mean,
         "sd_n": sd,
         "p99_n": percentile(ordered, 0.99),
+        "min_n": ordered[0],
         "max_n": ordered[-1],
         "finished": speed["finished"],
     }

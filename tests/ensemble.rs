@@ -40,8 +40,9 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
     assert!(ra > 0.0 && rb > 0.0);
     assert_ne!(ra, rb, "two fields should not give the same force");
 
-    // scripts/force_stats.py reads the same window of the time series: its mean is the
-    // run's (block averaging drops at most 9 leading samples), its extremes above it.
+    // scripts/force_stats.py reads the same window of the time series: its mean over the n
+    // samples is the run's, which block averaging takes over the last 10 floor(n / 10): the
+    // d = n mod 10 leading ones dropped move the mean by at most d / n (max - min).
     let stats = std::process::Command::new("python3")
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
@@ -54,9 +55,12 @@ fn two_fields_combine_into_their_mean_and_the_same_field_twice_is_refused() {
     common::assert_succeeded(&stats);
     let stats: serde_json::Value = serde_json::from_slice(&stats.stdout).unwrap();
     let f = |k: &str| stats[0][k].as_f64().unwrap();
+    let n = stats[0]["samples"].as_u64().unwrap();
+    assert!(n >= 20, "{n} samples in the window");
+    let dropped = (n % 10) as f64 / n as f64;
     assert!(
-        (f("mean_n") - ra).abs() < 0.01 * ra,
-        "{} against {ra}",
+        (f("mean_n") - ra).abs() <= dropped * (f("max_n") - f("min_n")) + 1e-9 * ra,
+        "{} against {ra} ({n} samples)",
         f("mean_n")
     );
     assert!(f("max_n") >= f("p99_n") && f("p99_n") > f("mean_n") && f("sd_n") > 0.0);

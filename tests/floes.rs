@@ -3,7 +3,10 @@
 //!   stays put when tan(theta) < mu and slides with a = g (sin theta - mu cos theta) when
 //!   tan(theta) > mu, for mu = 0.1 and 0.4;
 //! - a resting pile of floes stays at rest;
-//! - a run is bit-identical on 1 and 2 threads.
+//! - a run is bit-identical on 1 and 2 threads;
+//! - a box ploughing a field of floes at rest: sleeping changes the force on it and the floes'
+//!   final positions little for much less work, and the floes it wakes given their own
+//!   neighbour rows step bit for bit as with the whole list rebuilt at each wake.
 
 mod common;
 use common::*;
@@ -204,10 +207,24 @@ fn floes_run_bit_identically_on_one_and_two_threads() {
     assert_eq!(run(1), run(2));
 }
 
+/// What a plough run gives.
+struct Ploughed {
+    /// Final floe positions, m.
+    x: Vec<Vector3>,
+    /// Mean force on the box, N.
+    mean_force: Vector3,
+    /// Floe-steps integrated.
+    work: u64,
+    /// The bits of the force on the box at every step, and of the floes' final state.
+    bits: Vec<u64>,
+    /// Neighbour-list builds, and woken floes given their rows without one.
+    builds: usize,
+    rows_added: usize,
+}
+
 /// A 12 x 6 field of floes resting on the floor, and a 0.3 m wide box driven through its middle
-/// at 0.3 m/s for 0.8 s. Returns the final floe positions, the mean force on the box and the
-/// floe-steps integrated.
-fn plough(sleeping: bool) -> (Vec<Vector3>, Vector3, u64) {
+/// at 0.3 m/s for 0.8 s, with `configure` applied before the floes settle.
+fn plough(configure: impl FnOnce(&mut FloeSim)) -> Ploughed {
     let h = 0.02;
     let size = Vector3::new(0.1, 0.1, h);
     let mut b = FloeSimBuilder::new();
@@ -238,30 +255,46 @@ fn plough(sleeping: bool) -> (Vec<Vector3>, Vector3, u64) {
     };
     let dt = 2e-5;
     let mut sim = b.build(inter, Vector3::new(0.0, 0.0, -G), Some(collider), 0.002, dt);
-    if sleeping {
-        sim.enable_sleeping(packice::dem::floes::SleepRule::default());
-    }
+    configure(&mut sim);
     // The floes start exactly touching the floor: let them settle (and fall asleep).
     sim.run((0.3 / dt) as usize).unwrap();
     let mut mean_force = Vector3::zeros();
+    let mut bits = Vec::new();
     let n = (0.8 / dt) as usize;
     for _ in 0..n {
         let hull = sim.hull.as_mut().unwrap();
         hull.pose.translation.vector.x += speed * dt;
         sim.step().unwrap();
         mean_force += sim.hull_forces.force / n as Real;
+        bits.extend(sim.hull_forces.force.iter().map(|c| c.to_bits()));
     }
-    (
-        sim.bodies.x.clone(),
+    let b = &sim.bodies;
+    bits.extend(
+        b.x.iter()
+            .chain(&b.v)
+            .chain(&b.l)
+            .flat_map(|v| v.iter().map(|c| c.to_bits())),
+    );
+    Ploughed {
+        x: b.x.clone(),
         mean_force,
-        sim.activity.awake_body_steps,
-    )
+        work: sim.activity.awake_body_steps,
+        bits,
+        builds: sim.neighbour_builds(),
+        rows_added: sim.woken_rows_added(),
+    }
+}
+
+fn sleeping(sim: &mut FloeSim) {
+    sim.enable_sleeping(packice::dem::floes::SleepRule::default());
 }
 
 #[test]
 fn sleeping_gives_the_same_result_for_less_work() {
-    let (x_awake, f_awake, work_awake) = plough(false);
-    let (x_sleep, f_sleep, work_sleep) = plough(true);
+    let awake = plough(|_| {});
+    let asleep = plough(sleeping);
+    let (x_awake, f_awake, work_awake) = (awake.x, awake.mean_force, awake.work);
+    let (x_sleep, f_sleep, work_sleep) = (asleep.x, asleep.mean_force, asleep.work);
     println!(
         "mean force on the box {:.5} N awake, {:.5} N with sleeping; floe-steps {work_awake} vs {work_sleep}",
         f_awake.x, f_sleep.x
@@ -287,6 +320,36 @@ fn sleeping_gives_the_same_result_for_less_work() {
         (work_sleep as Real) < 0.6 * work_awake as Real,
         "sleeping integrated {work_sleep} floe-steps, without {work_awake}"
     );
+}
+
+#[test]
+fn woken_floes_given_their_rows_step_as_with_the_list_rebuilt() {
+    // Sleeping and coasting (10-step coupling intervals), the woken floes given their rows
+    // or the whole list rebuilt at each wake.
+    let run = |rebuild: bool| {
+        plough(|sim| {
+            sleeping(sim);
+            sim.external_every = 10;
+            sim.activity.coast_margin_m = Some(0.002);
+            sim.rebuild_list_on_wake(rebuild);
+        })
+    };
+    let (rows, rebuilt) = (run(false), run(true));
+    println!(
+        "builds {} with rows for the woken floes ({} given), {} rebuilding at each wake; \
+         mean force {:.5} N",
+        rows.builds, rows.rows_added, rebuilt.builds, rows.mean_force.x
+    );
+    assert!(rows.mean_force.x < -0.1, "the box pushes floes");
+    assert!(rows.rows_added > 20, "floes woke and got their rows");
+    assert!(rows.bits == rebuilt.bits, "the steps differ");
+    assert!(
+        rows.builds + 10 < rebuilt.builds,
+        "{} builds with the woken floes' rows, {} without",
+        rows.builds,
+        rebuilt.builds
+    );
+    assert_eq!(rebuilt.rows_added, 0);
 }
 
 #[test]

@@ -89,6 +89,8 @@ pub struct InIceReport {
     pub stage_seconds: StageSeconds,
     /// Neighbour-list builds over the stretch.
     pub neighbour_builds: usize,
+    /// Woken floes given their neighbour rows without a build over the stretch.
+    pub woken_rows: usize,
     /// Mean ice force on the hull along -x over the stretch, N (a check that the state is the
     /// run's: the same stretch of a run gives the same number).
     pub mean_ice_resistance_n: Real,
@@ -195,11 +197,12 @@ pub fn measure(
 ) -> Result<InIceReport> {
     let start_s = runner.sim.time;
     let steps = (simulated_s / runner.sim.dt).round().max(1.0) as usize;
-    let (stages0, awake0, coasting0, builds0) = (
+    let (stages0, awake0, coasting0, builds0, rows0) = (
         runner.sim.seconds,
         runner.sim.activity.awake_body_steps,
         runner.sim.activity.coasting_body_steps,
         runner.sim.neighbour_builds(),
+        runner.sim.woken_rows_added(),
     );
     let samples0 = runner.progress.samples.len();
     let stop = AtomicBool::new(false);
@@ -258,6 +261,7 @@ pub fn measure(
         floes_frozen_end: s.frozen_count(),
         stage_seconds: stages,
         neighbour_builds: s.neighbour_builds() - builds0,
+        woken_rows: s.woken_rows_added() - rows0,
         mean_ice_resistance_n,
         state_made_s,
     })

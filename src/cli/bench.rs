@@ -255,10 +255,11 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
         r.floes_awake_mean, r.floes_awake_end, r.floes_frozen_end, r.mean_ice_resistance_n
     );
     println!(
-        "  stages: broad phase {:.3} s ({:.0} %, {} builds), forces {:.3} s ({:.0} %), integrate {:.3} s ({:.0} %), checks {:.3} s ({:.0} %), sleep {:.3} s ({:.0} %); the rest {:.0} %",
+        "  stages: broad phase {:.3} s ({:.0} %, {} builds, {} woken floes given rows), forces {:.3} s ({:.0} %), integrate {:.3} s ({:.0} %), checks {:.3} s ({:.0} %), sleep {:.3} s ({:.0} %); the rest {:.0} %",
         st.broad_phase,
         share(st.broad_phase),
         r.neighbour_builds,
+        r.woken_rows,
         st.forces,
         share(st.forces),
         st.integrate,

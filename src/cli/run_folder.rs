@@ -132,6 +132,9 @@ pub struct SpeedSummary {
     pub channel: Option<ChannelReport>,
     pub floe_steps: (u64, u64),
     pub neighbour_builds: usize,
+    /// Woken floes given their neighbour rows without a build (absent in older folders).
+    #[serde(default)]
+    pub woken_rows: usize,
     pub coast_violations: usize,
     /// Floes frozen at the end, out of the hull's reach (absent in older folders).
     #[serde(default)]
@@ -178,6 +181,7 @@ impl SpeedSummary {
             channel: r.channel,
             floe_steps: r.floe_steps,
             neighbour_builds: r.neighbour_builds,
+            woken_rows: r.woken_rows,
             coast_violations: r.coast_violations,
             floes_frozen: r.floes_frozen,
             stage_seconds: r.stage_seconds,

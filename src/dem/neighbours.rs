@@ -260,6 +260,68 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
         }
         self.builds += 1;
     }
+
+    /// Replaces the rows of the spheres in `rows` (sorted, disjoint ranges) by `new_rows`,
+    /// one per sphere in order, each in increasing index, with fresh histories; `at` are
+    /// those spheres' positions, recorded as where their rows were built. The other rows and
+    /// their histories are kept. Not a build: [`Self::builds`] is unchanged.
+    pub fn replace_rows(&mut self, rows: &[Range<usize>], new_rows: &[Vec<u32>], at: &[Vector3]) {
+        let n = self.offsets.len().saturating_sub(1);
+        let replaced: usize = rows.iter().map(|r| r.len()).sum();
+        assert!(
+            new_rows.len() == replaced && at.len() == replaced && rows.iter().all(|r| r.end <= n),
+            "one new row and one position per sphere replaced, within the list"
+        );
+        let old_off = std::mem::take(&mut self.offsets);
+        let old_index = std::mem::take(&mut self.index);
+        let old_history = std::mem::take(&mut self.history);
+        let added: usize = new_rows.iter().map(Vec::len).sum();
+        let removed: usize = rows.iter().map(|r| old_off[r.end] - old_off[r.start]).sum();
+        let len = old_index.len() + added - removed;
+        let (mut offsets, mut index, mut history) = (
+            Vec::with_capacity(n + 1),
+            Vec::with_capacity(len),
+            Vec::with_capacity(len),
+        );
+        offsets.push(0);
+        // The kept rows from `from` up to `to`, shifted as a block.
+        let copy_kept = |from: usize,
+                         to: usize,
+                         offsets: &mut Vec<usize>,
+                         index: &mut Vec<u32>,
+                         history: &mut Vec<H>| {
+            let shift = index.len() as isize - old_off[from] as isize;
+            offsets.extend(
+                old_off[from + 1..=to]
+                    .iter()
+                    .map(|&o| (o as isize + shift) as usize),
+            );
+            index.extend_from_slice(&old_index[old_off[from]..old_off[to]]);
+            history.extend_from_slice(&old_history[old_off[from]..old_off[to]]);
+        };
+        let mut next = 0;
+        let mut new = new_rows.iter();
+        for r in rows {
+            copy_kept(next, r.start, &mut offsets, &mut index, &mut history);
+            for row in new.by_ref().take(r.len()) {
+                debug_assert!(row.windows(2).all(|w| w[0] < w[1]));
+                index.extend_from_slice(row);
+                history.resize(index.len(), H::default());
+                offsets.push(index.len());
+            }
+            next = r.end;
+        }
+        copy_kept(next, n, &mut offsets, &mut index, &mut history);
+        self.offsets = offsets;
+        self.index = index;
+        self.history = history;
+        let mut at = at.iter();
+        for r in rows {
+            for (b, a) in self.built_at[r.clone()].iter_mut().zip(at.by_ref()) {
+                *b = *a;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -315,5 +377,49 @@ mod tests {
         // The first slot of row 120 is the same pair as before: its history is kept.
         assert_eq!(part.history[part.offsets[120]], Vector3::new(1.0, 2.0, 3.0));
         assert_eq!(part.builds, 2);
+    }
+
+    #[test]
+    fn replaced_rows_are_the_built_ones_and_the_others_keep_their_histories() {
+        let (x, r) = patch();
+        let mut full = NeighbourList::<Vector3>::new(0.002);
+        full.rebuild(&x, &r, |_, _| false);
+        // A list missing rows 100..160 and 400..430, with a history on rows 90 and 500.
+        let built = [0..100, 160..400, 430..900];
+        let mut part = NeighbourList::<Vector3>::new(0.002);
+        part.rebuild(&x, &r, |_, _| false);
+        part.rebuild_rows(
+            &x,
+            &r,
+            |_, _| false,
+            Some(Part {
+                rows: &built,
+                entries: &[0..900],
+            }),
+        );
+        part.history[part.offsets[90]] = Vector3::new(1.0, 2.0, 3.0);
+        part.history[part.offsets[500] + 1] = Vector3::new(4.0, 5.0, 6.0);
+        let missing = [100..160, 400..430];
+        let rows: Vec<Vec<u32>> = missing
+            .iter()
+            .flat_map(|m| m.clone())
+            .map(|i| row(&full, i).to_vec())
+            .collect();
+        let at: Vec<Vector3> = missing.iter().flat_map(|m| x[m.clone()].to_vec()).collect();
+        part.replace_rows(&missing, &rows, &at);
+        assert_eq!(part.offsets, full.offsets);
+        assert_eq!(part.index, full.index);
+        assert_eq!(part.history[part.offsets[90]], Vector3::new(1.0, 2.0, 3.0));
+        assert_eq!(
+            part.history[part.offsets[500] + 1],
+            Vector3::new(4.0, 5.0, 6.0)
+        );
+        let set = part
+            .history
+            .iter()
+            .filter(|h| **h != Vector3::zeros())
+            .count();
+        assert_eq!(set, 2, "the new rows start with no history");
+        assert_eq!(part.builds, 2, "a replacement is not a build");
     }
 }

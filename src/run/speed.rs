@@ -90,6 +90,9 @@ pub struct SpeedRun {
     pub floe_steps: (u64, u64),
     /// Neighbour-list builds.
     pub neighbour_builds: usize,
+    /// Woken floes given their neighbour rows without a build.
+    #[serde(default)]
+    pub woken_rows: usize,
     /// Coasting floes touched before their interval ended (should be 0).
     pub coast_violations: usize,
     /// Floes frozen at the end, out of the hull's reach (`time.region_of_influence`).
@@ -769,6 +772,7 @@ impl SpeedRunner {
                 self.sim.activity.coasting_body_steps,
             ),
             neighbour_builds: self.sim.neighbour_builds(),
+            woken_rows: self.sim.woken_rows_added(),
             coast_violations: self.sim.activity.coast_violations,
             floes_frozen: self.sim.frozen_count(),
             channel,

@@ -99,8 +99,17 @@ pub struct Activity {
     /// Floes moved by a catch-up since the last neighbour-list check, ascending.
     pub(super) moved_since_check: Vec<u32>,
     /// A floe woke since the last neighbour-list build (which built rows for the awake
-    /// floes only): the list is rebuilt at the next step.
+    /// floes only): the woken floes get their rows at the next step (see [`Self::joined`]).
     pub(super) list_stale: bool,
+    /// The floes woken since the last neighbour-list build, in the order they woke. The next
+    /// broad phase gives them the rows that build would have given them; when the list is
+    /// stale and this is empty (a restart, which does not save it), the list is rebuilt.
+    #[serde(skip)]
+    pub(super) joined: Vec<u32>,
+    /// Rebuild the whole list when a floe wakes instead of giving it its rows (the same
+    /// steps, bit for bit: a check of the rows' completeness).
+    #[serde(skip)]
+    pub(super) rebuild_on_wake: bool,
 }
 
 impl Activity {
@@ -126,6 +135,8 @@ impl Activity {
             struck: Vec::new(),
             moved_since_check: Vec::new(),
             list_stale: false,
+            joined: Vec::new(),
+            rebuild_on_wake: false,
         }
     }
 
@@ -190,6 +201,7 @@ impl Activity {
     /// the caller).
     pub(super) fn restore(&mut self, saved: Activity) {
         let (sleep, coast, region) = (self.sleep, self.coast_margin_m, self.region_margin_m);
+        let rebuild_on_wake = self.rebuild_on_wake;
         let (active, active_list) = (
             std::mem::take(&mut self.active),
             std::mem::take(&mut self.active_list),
@@ -198,6 +210,7 @@ impl Activity {
             sleep,
             coast_margin_m: coast,
             region_margin_m: region,
+            rebuild_on_wake,
             active,
             active_list,
             ..saved
@@ -211,6 +224,12 @@ impl FloeSim {
     pub fn enable_sleeping(&mut self, rule: SleepRule) {
         self.activity.sleep = Some(rule);
         self.refresh_activity();
+    }
+
+    /// Rebuilds the whole neighbour list whenever a floe wakes, instead of giving the woken
+    /// floes their rows (off by default; the steps are the same bit for bit, only slower).
+    pub fn rebuild_list_on_wake(&mut self, on: bool) {
+        self.activity.rebuild_on_wake = on;
     }
 
     /// Puts every floe to sleep (sleeping must be on): for a field that starts at rest at its
@@ -271,7 +290,9 @@ impl FloeSim {
         self.spheres.mark_pending(k);
     }
 
-    /// Wakes floe `k`; its external force is evaluated afresh at the next step.
+    /// Wakes floe `k`; its external force is evaluated afresh at the next step, and it counts
+    /// as in contact until its contacts have been computed (it neither coasts nor freezes
+    /// before).
     fn wake(&mut self, k: usize) -> bool {
         let a = &mut self.activity;
         if a.awake[k] {
@@ -279,7 +300,9 @@ impl FloeSim {
         }
         a.awake[k] = true;
         a.frozen[k] = false;
+        a.in_contact[k] = true;
         a.list_stale = true;
+        a.joined.push(k as u32);
         a.calm_time[k] = 0.0;
         self.held.stale[k] = true;
         true

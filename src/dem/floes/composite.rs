@@ -34,8 +34,8 @@ pub struct CompositeContacts {
     pub(super) wall_history: Vec<[Vector3; MAX_WALLS]>,
     /// Per sphere: the walls within reach until the next build (bit k for wall k).
     pub(super) near_walls: Vec<u8>,
-    /// Per floe: its pose at the last neighbour build (the list holds while no sphere has
-    /// moved half the skin from it).
+    /// Per floe: its pose at the last neighbour build, asleep or awake (the list holds while
+    /// no sphere has moved half the skin from it; a floe woken since has not moved from it).
     pub(super) built_pose: Vec<(Vector3, Rotation)>,
     /// Per floe: some sphere of it has a neighbour or a wall in the list built last. The
     /// others cannot touch another floe or a wall before the next build, so their spheres are
@@ -49,6 +49,9 @@ pub struct CompositeContacts {
     /// ascending; the others feel no contact force in it.
     #[serde(skip)]
     touching: Vec<u32>,
+    /// Woken floes given their rows without a build, so far.
+    #[serde(skip)]
+    pub(super) rows_added: usize,
 }
 
 impl CompositeContacts {
@@ -63,6 +66,7 @@ impl CompositeContacts {
             listed: vec![false; nb],
             mask: None,
             touching: Vec::new(),
+            rows_added: 0,
         }
     }
 
@@ -82,13 +86,15 @@ impl CompositeContacts {
         })
     }
 
-    /// The broad phase after the check: the spheres posed (those of every moving floe for a
-    /// build, else those of the floes touching something) with the pending ones, the list
-    /// rebuilt if `stale`, and the floes touching something in this step found.
+    /// The broad phase after the check: the list rebuilt if `stale`, else the rows of the
+    /// floes `joined` (ascending, woken since the last build) added; the spheres posed
+    /// (those of every moving floe for a build, else those of the floes touching something)
+    /// with the pending ones, and the floes touching something in this step found.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn broad_phase(
         &mut self,
         stale: bool,
+        joined: &[u32],
         b: &BodySet,
         size: &[Vector3],
         spheres: &mut FloeSpheres,
@@ -98,6 +104,9 @@ impl CompositeContacts {
     ) {
         let pending = spheres.take_pending();
         if !stale {
+            if !joined.is_empty() {
+                self.add_rows(spheres, walls, joined);
+            }
             self.touching = self.touching_floes(spheres, activity, hull_candidates);
             spheres.pose_floes(b, &union(&self.touching, &pending));
             return;
@@ -108,14 +117,14 @@ impl CompositeContacts {
         let moving = awake
             .clone()
             .unwrap_or_else(|| (0..b.len() as u32).collect());
-        // Every moving floe's spheres where it is, and its pose kept for the next check.
+        // Every moving floe's spheres where it is, and every floe's pose kept: for the next
+        // check, and for the rows of a floe that wakes before the next build.
         let posed = union(&moving, &pending);
         spheres.pose_floes(b, &posed);
-        for &k in &moving {
-            let k = k as usize;
-            self.built_pose[k] = (b.x[k], b.q[k]);
+        for (k, pose) in self.built_pose.iter_mut().enumerate() {
+            *pose = (b.x[k], b.q[k]);
         }
-        self.rebuild(b, size, spheres, walls, awake.as_deref(), activity);
+        self.rebuild(b, size, spheres, walls, awake.as_deref());
         self.touching = self.touching_floes(spheres, activity, hull_candidates);
         // The floes touching something are moving ones: posed above.
         debug_assert!(self.touching.iter().all(|k| posed.binary_search(k).is_ok()));
@@ -152,7 +161,6 @@ impl CompositeContacts {
         spheres: &FloeSpheres,
         walls: &[Wall],
         awake: Option<&[u32]>,
-        activity: &mut Activity,
     ) {
         let sphere_body = &spheres.sphere_body;
         let s = &spheres.set;
@@ -160,7 +168,7 @@ impl CompositeContacts {
             self.list
                 .rebuild(&s.x, &s.radius, |i, j| sphere_body[i] == sphere_body[j]);
             self.near_walls = walls_within_reach(s, walls, self.list.skin);
-            self.refresh_listed(spheres, &mut activity.in_contact);
+            self.refresh_listed(spheres);
             return;
         };
         // Rows for the awake floes near another floe or a wall, from the spheres of the floes
@@ -190,25 +198,96 @@ impl CompositeContacts {
                 self.near_walls[i] = walls_within(walls, &s.x[i], s.radius[i] + reach);
             }
         }
-        self.refresh_listed(spheres, &mut activity.in_contact);
+        self.refresh_listed(spheres);
     }
 
-    /// Recomputes [`Self::listed`] from the neighbour list (a floe listed in nothing is in no
-    /// contact).
-    pub(super) fn refresh_listed(&mut self, spheres: &FloeSpheres, in_contact: &mut [bool]) {
-        let (offsets, near_walls) = (&self.list.offsets, &self.near_walls);
-        if offsets.len() != spheres.len() + 1 || near_walls.len() != spheres.len() {
+    /// Recomputes [`Self::listed`] from the neighbour list.
+    pub(super) fn refresh_listed(&mut self, spheres: &FloeSpheres) {
+        if self.list.offsets.len() != spheres.len() + 1 || self.near_walls.len() != spheres.len() {
             self.listed.fill(true);
             return;
         }
-        for (k, listed) in self.listed.iter_mut().enumerate() {
-            let r = spheres.of(k);
-            *listed = offsets[r.end] > offsets[r.start] || near_walls[r].iter().any(|&w| w != 0);
-            if !*listed {
-                // Nothing within reach: in no contact.
-                in_contact[k] = false;
-            }
+        for k in 0..self.listed.len() {
+            self.listed[k] = self.lists(spheres, k);
         }
+    }
+
+    /// Whether some sphere of floe `k` has a neighbour or a wall in the list.
+    fn lists(&self, spheres: &FloeSpheres, k: usize) -> bool {
+        let r = spheres.of(k);
+        let offsets = &self.list.offsets;
+        offsets[r.end] > offsets[r.start] || self.near_walls[r].iter().any(|&w| w != 0)
+    }
+
+    /// Gives the floes `woken` (ascending; asleep or awake at the last build, asleep since,
+    /// and woken) the rows that build would have given them, when they have none. Every floe
+    /// is where that build saw it (its pose kept then): it is the same build for the new
+    /// rows and for the others, which already hold the woken floes' spheres among their
+    /// entries, and the list holds as long as no sphere has moved half the skin from it.
+    /// The walls near the woken spheres are found afresh as well.
+    fn add_rows(&mut self, spheres: &FloeSpheres, walls: &[Wall], woken: &[u32]) {
+        let sphere_ranges = spheres.ranges(woken);
+        let need: Vec<usize> = (0..woken.len())
+            .filter(|&w| {
+                let r = &sphere_ranges[w];
+                self.list.offsets[r.end] == self.list.offsets[r.start]
+            })
+            .collect();
+        if need.is_empty() {
+            return;
+        }
+        let (skin, built_pose) = (self.list.skin, &self.built_pose);
+        let (offset, radius) = (&spheres.sphere_offset, &spheres.set.radius);
+        // Where each sphere was at the last build: as `pose_floes` put it there.
+        let built_at = |i: usize| {
+            let (x, q) = &built_pose[spheres.sphere_body[i] as usize];
+            x + q * offset[i]
+        };
+        let bound = |k: usize| spheres.reach[k] + spheres.of(k).next().map_or(0.0, |i| radius[i]);
+        let per_floe: Vec<(Vec<Vec<u32>>, Vec<Vector3>)> = need
+            .par_iter()
+            .map(|&w| {
+                let kw = woken[w] as usize;
+                let cw = built_pose[kw].0;
+                // The floes whose spheres may be within reach of this one's.
+                let near: Vec<usize> = (0..built_pose.len())
+                    .filter(|&k| {
+                        let reach = bound(kw) + bound(k) + skin;
+                        k != kw && (built_pose[k].0 - cw).norm_squared() < reach * reach
+                    })
+                    .collect();
+                let at: Vec<Vector3> = sphere_ranges[w].clone().map(built_at).collect();
+                let rows = sphere_ranges[w]
+                    .clone()
+                    .zip(&at)
+                    .map(|(i, xi)| {
+                        let mut row = Vec::new();
+                        for &k in &near {
+                            for j in spheres.of(k) {
+                                let cut = radius[i] + radius[j] + skin;
+                                if (xi - built_at(j)).norm_squared() < cut * cut {
+                                    row.push(j as u32);
+                                }
+                            }
+                        }
+                        row
+                    })
+                    .collect();
+                (rows, at)
+            })
+            .collect();
+        let ranges: Vec<_> = need.iter().map(|&w| sphere_ranges[w].clone()).collect();
+        let (rows, at): (Vec<_>, Vec<_>) = per_floe.into_iter().unzip();
+        let (rows, at) = (rows.concat(), at.concat());
+        for (i, x) in ranges.iter().flat_map(|r| r.clone()).zip(&at) {
+            self.near_walls[i] = walls_within(walls, x, radius[i] + skin);
+        }
+        self.list.replace_rows(&ranges, &rows, &at);
+        for &w in &need {
+            let k = woken[w] as usize;
+            self.listed[k] = self.lists(spheres, k);
+        }
+        self.rows_added += need.len();
     }
 
     /// The awake floes `awake` (ascending) that may touch another floe or a wall before the
@@ -294,7 +373,7 @@ impl CompositeContacts {
         &mut self,
         spheres: &mut FloeSpheres,
         inter: &SphereInteractions,
-        in_contact: &mut [bool],
+        activity: &mut Activity,
         dt: Real,
     ) -> ForceStats {
         let touching = std::mem::take(&mut self.touching);
@@ -449,9 +528,18 @@ impl CompositeContacts {
             .collect();
         // Summed in order, so that the energy sums do not depend on the threads.
         let mut stats = ForceStats::default();
+        let in_contact = &mut activity.in_contact;
         for (&a, (s, (pairs, on_walls))) in touching.iter().zip(done) {
             in_contact[a as usize] = !pairs.is_empty() || on_walls.iter().any(|&n| n > 0);
             stats = ForceStats::merged(stats, s);
+        }
+        // The active floes touching nothing within reach are in no contact.
+        let mut listed = touching.iter().peekable();
+        for &k in &activity.active_list {
+            while listed.next_if(|&&j| j < k).is_some() {}
+            if listed.peek() != Some(&&k) {
+                in_contact[k as usize] = false;
+            }
         }
         self.touching = touching;
         stats
@@ -533,16 +621,11 @@ impl CompositeContacts {
     }
 
     /// Restores the state of `saved`, keeping the derived parts, which are refreshed.
-    pub(super) fn restore(
-        &mut self,
-        saved: CompositeContacts,
-        spheres: &FloeSpheres,
-        in_contact: &mut [bool],
-    ) {
+    pub(super) fn restore(&mut self, saved: CompositeContacts, spheres: &FloeSpheres) {
         self.list = saved.list;
         self.wall_history = saved.wall_history;
         self.near_walls = saved.near_walls;
         self.built_pose = saved.built_pose;
-        self.refresh_listed(spheres, in_contact);
+        self.refresh_listed(spheres);
     }
 }

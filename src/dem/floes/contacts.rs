@@ -68,13 +68,23 @@ impl FloeContacts {
         }
     }
 
+    /// Woken floes given their rows without a build, so far (composite floes only).
+    pub(super) fn rows_added(&self) -> usize {
+        match self {
+            FloeContacts::Composite(c) => c.rows_added,
+            FloeContacts::RoundedPlate(_) => 0,
+        }
+    }
+
     /// The broad phase: the neighbour-list check and, if it is stale (or `rebuild`), a
-    /// rebuild; the spheres the step's contacts read posed, with the pending ones; `hull`:
-    /// the spheres that may touch the hull in this step.
+    /// rebuild, else the rows of the floes `joined` (ascending: woken since the last build);
+    /// the spheres the step's contacts read posed, with the pending ones; `hull`: the spheres
+    /// that may touch the hull in this step.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn broad_phase(
         &mut self,
         rebuild: bool,
+        joined: &[u32],
         b: &BodySet,
         size: &[Vector3],
         spheres: &mut FloeSpheres,
@@ -85,10 +95,12 @@ impl FloeContacts {
         match self {
             FloeContacts::Composite(c) => {
                 let stale = rebuild || c.stale(b, spheres, &activity.moved());
-                c.broad_phase(stale, b, size, spheres, walls, activity, hull);
+                c.broad_phase(stale, joined, b, size, spheres, walls, activity, hull);
             }
             FloeContacts::RoundedPlate(p) => {
-                if rebuild || p.stale(b, activity, &activity.moved()) {
+                // The plates' list is rebuilt when a floe wakes.
+                let woke = !joined.is_empty();
+                if rebuild || woke || p.stale(b, activity, &activity.moved()) {
                     p.rebuild(b, walls, activity);
                 }
                 // Plates meet only the hull through their spheres.
@@ -111,7 +123,7 @@ impl FloeContacts {
         dt: Real,
     ) -> ForceStats {
         match self {
-            FloeContacts::Composite(c) => c.forces(spheres, inter, &mut activity.in_contact, dt),
+            FloeContacts::Composite(c) => c.forces(spheres, inter, activity, dt),
             FloeContacts::RoundedPlate(p) => p.forces(b, size, inter, activity, dt),
         }
     }
@@ -180,7 +192,11 @@ impl FloeContacts {
     ) -> Result<(), String> {
         match (self, saved) {
             (FloeContacts::Composite(c), FloeContacts::Composite(s)) => {
-                c.restore(s, spheres, &mut activity.in_contact);
+                c.restore(s, spheres);
+                // Who woke since the last build is not saved, nor (by older versions) where
+                // the floes asleep then were: the list is built afresh at the next step,
+                // which changes no contact (a build finds every pair that can touch).
+                activity.list_stale = true;
                 Ok(())
             }
             (FloeContacts::RoundedPlate(p), FloeContacts::RoundedPlate(s)) => {

@@ -176,13 +176,22 @@ impl FloeSim {
     }
 
     /// Stage 2: the contact model's neighbour-list check (only the floes that moved since the
-    /// last one: the active ones and those just brought back from coasting) and rebuild, the
-    /// hull's broad phase, and the sphere poses.
+    /// last one: the active ones and those just brought back from coasting) and rebuild, or
+    /// the rows of the floes woken since, the hull's broad phase, and the sphere poses.
     fn broad_phase(&mut self) {
         self.hull_broad_phase();
-        let rebuild = std::mem::take(&mut self.activity.list_stale);
+        let woke = std::mem::take(&mut self.activity.list_stale);
+        let mut joined = std::mem::take(&mut self.activity.joined);
+        // Who woke is not known after a restart (nor before the first build): a whole build.
+        let rebuild = woke && (joined.is_empty() || self.activity.rebuild_on_wake);
+        if rebuild {
+            joined.clear();
+        }
+        joined.sort_unstable();
+        joined.dedup();
         self.contacts.broad_phase(
             rebuild,
+            &joined,
             &self.bodies,
             &self.size,
             &mut self.spheres,
@@ -228,6 +237,11 @@ impl FloeSim {
     /// Neighbour-list builds so far.
     pub fn neighbour_builds(&self) -> usize {
         self.contacts.builds()
+    }
+
+    /// Woken floes given their neighbour rows without a build, so far.
+    pub fn woken_rows_added(&self) -> usize {
+        self.contacts.rows_added()
     }
 
     /// The last snapshot that passed the checks.
