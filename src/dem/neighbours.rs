@@ -394,7 +394,7 @@ mod tests {
             |_, _| false,
             Some(Part {
                 rows: &built,
-                entries: &[0..900],
+                entries: std::slice::from_ref(&(0..900)),
             }),
         );
         part.history[part.offsets[90]] = Vector3::new(1.0, 2.0, 3.0);
