@@ -4,6 +4,8 @@
 //! simulated time from the ice edge (docs/stiff-cases.md has the same rows over 1 s; the
 //! checks and their limits are the same).
 
+mod common;
+
 use packice::check::{self, CheckOptions, CheckReport, Verdict};
 use packice::scene;
 
@@ -201,4 +203,48 @@ fn a_check_that_meets_no_ice_fails() {
     .unwrap();
     assert_eq!(r.verdict(), Verdict::Fail, "{}", r.table());
     assert!(r.row("energy").unwrap().note.contains("no work"));
+}
+
+#[test]
+fn the_command_exits_with_its_verdict_and_writes_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = |name: &str| dir.path().join(name);
+    let read = |name: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(json(name)).unwrap()).unwrap()
+    };
+    let verdicts = |report: &serde_json::Value| -> Vec<String> {
+        report["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["verdict"].as_str().unwrap().to_string())
+            .collect()
+    };
+    // Passes: exit 0, every row of the JSON a pass, the printed verdict.
+    let out = common::packice()
+        .args(["check", "quick", "--duration", "0.3", "--json"])
+        .arg(json("pass.json"))
+        .output()
+        .unwrap();
+    common::assert_succeeded(&out);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("verdict: pass"));
+    let pass = read("pass.json");
+    assert!(verdicts(&pass).iter().all(|v| v == "pass"), "{pass}");
+    assert_eq!(pass["scene"], "quick");
+    // A step above the limit: refused, a non-zero exit, the report written all the same.
+    let out = common::packice()
+        .args(["check", "quick", "--set", "time.dt_s=1e-3", "--json"])
+        .arg(json("refused.json"))
+        .output()
+        .unwrap();
+    let err = common::stderr_of_failure(&out);
+    assert!(err.contains("cannot run as it is"), "{err}");
+    assert!(verdicts(&read("refused.json")).contains(&"refused".to_string()));
+    // A ship that never reaches the ice: a failed check, a non-zero exit.
+    let out = common::packice()
+        .args(["check", "quick", "--speed", "0.01", "--duration", "0.3"])
+        .output()
+        .unwrap();
+    let err = common::stderr_of_failure(&out);
+    assert!(err.contains("failed its check"), "{err}");
 }
