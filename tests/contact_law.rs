@@ -163,7 +163,7 @@ fn elastic_hertz_impact_lasts_as_long_as_theory_says() {
     for v in [0.2, 2.0] {
         let (e, duration) = head_on(p, v, dt);
         assert!((e - 1.0).abs() < 1e-3, "elastic impact e = {e}");
-        let theory = hertz_contact_time(0.5 * m, 0.5 * R, p.y_star, v);
+        let theory = hertz_contact_time(0.5 * m, 0.5 * R, p.y_star(), v);
         assert!(
             ((duration - theory) / theory).abs() < 0.05,
             "v = {v}: contact lasted {duration:e} s, theory {theory:e} s"

@@ -4,6 +4,8 @@
 //!   sphere-sphere contact counts within 10 % (`scripts/bench/PEERS.md`: same physics,
 //!   chaotic collisions);
 //! - a run on 1 thread and on 2 threads gives bit-identical positions and velocities;
+//! - a run without the contacts' energy split (as the benchmark runs) moves the same to the
+//!   bit;
 //! - a step above the stable limit is refused with the limit; a NaN state is reported with the
 //!   sphere, the quantity and the time; a blow-up from a far too large step is caught as a
 //!   runaway.
@@ -85,6 +87,33 @@ fn one_and_two_threads_give_identical_trajectories() {
     assert_eq!(bits(&a.0), bits(&b.0), "positions differ");
     assert_eq!(bits(&a.1), bits(&b.1), "velocities differ");
     assert_eq!(bits(&a.2), bits(&b.2), "angular velocities differ");
+}
+
+#[test]
+fn the_energy_split_off_leaves_the_motion_the_same_to_the_bit() {
+    let data = scene("dense", 3000);
+    let run = |audit: bool| {
+        let mut sim = bench::sphere_sim(&data);
+        sim.energy_audit = audit;
+        sim.run(300).unwrap();
+        let bits = |v: &[Vector3]| -> Vec<u64> {
+            v.iter()
+                .flat_map(|p| p.iter().map(|c| c.to_bits()))
+                .collect()
+        };
+        let s = &sim.spheres;
+        ([bits(&s.x), bits(&s.v), bits(&s.w), bits(&s.f)], sim.stats)
+    };
+    let ((with, on), (without, off)) = (run(true), run(false));
+    assert_eq!(with, without, "the motion changed with the energy split");
+    assert_eq!(on.wall_contacts, off.wall_contacts);
+    // On, the dense layer's sliding and damping take power; off, nothing is counted.
+    assert!(
+        on.energy.damping_w > 0.0 && on.energy.friction_w > 0.0,
+        "{on:?}"
+    );
+    assert!(on.energy.stored_j > 0.0, "{on:?}");
+    assert_eq!(off.energy, Default::default());
 }
 
 #[test]

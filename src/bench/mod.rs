@@ -94,7 +94,10 @@ pub fn sphere_sim(data: &DataFile) -> SphereSim {
         walls: Wall::open_box(Point3::from(data.lo), Point3::from(data.hi)),
         gravity: Vector3::new(0.0, 0.0, -peer::GRAVITY_MPS2),
     };
-    SphereSim::new(spheres, interactions, peer::SKIN_M, peer::DT_S)
+    let mut sim = SphereSim::new(spheres, interactions, peer::SKIN_M, peer::DT_S);
+    // The peers keep no account of where the contacts' energy goes: neither does this run.
+    sim.energy_audit = false;
+    sim
 }
 
 /// Runs one warm-up step and `steps` timed steps, as the peer runs do.

@@ -52,21 +52,28 @@ pub enum StiffnessModel {
     },
 }
 
-/// Everything the law needs to know about a pair type, precomputed.
+/// Everything the law needs to know about a pair type, precomputed (read through its
+/// methods: the law's constant factors are derived from the others once, in
+/// [`MaterialPair::new`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MaterialPair {
     /// Stiffness model.
-    pub model: StiffnessModel,
+    model: StiffnessModel,
     /// Effective Young's modulus Y*, Pa.
-    pub y_star: Real,
+    y_star: Real,
     /// Effective shear modulus G*, Pa.
-    pub g_star: Real,
+    g_star: Real,
     /// Coulomb friction coefficient C_fs.
-    pub friction: Real,
+    friction: Real,
     /// ln e / sqrt(ln^2 e + pi^2), normal (<= 0; 0 for e = 1).
-    pub beta_n: Real,
+    beta_n: Real,
     /// The same for the tangential restitution.
-    pub beta_t: Real,
+    beta_t: Real,
+    /// Hertz-Mindlin's factors of a = sqrt(R* d_n) and sqrt(a m*) in K_n, N_n, K_t and N_t:
+    /// 4/3 Y*, -2 sqrt(5/6) beta_n sqrt(2 Y*), 8 G*, -2 sqrt(5/6) beta_t sqrt(8 G*) (each
+    /// taken in the order the expression is written, so the law is the same to the bit as
+    /// when they are multiplied out at each contact).
+    hertz_factors: [Real; 4],
 }
 
 /// How the normal damping follows from the normal restitution coefficient.
@@ -87,8 +94,7 @@ fn textbook_beta(restitution: Real) -> Real {
 /// Restitution of a head-on normal impact under `pair`'s law with normal damping `beta`,
 /// integrated with classical Runge-Kutta over about 4000 steps of the contact.
 fn impact_restitution(pair: &MaterialPair, beta: Real) -> Real {
-    let mut p = *pair;
-    p.beta_n = beta;
+    let p = pair.with_beta_n(beta);
     let (r_star, m_star, v0) = (0.01, 1e-3, 1.0);
     let h = p.contact_time(m_star, r_star, v0) / 4000.0;
     // State: overlap d and its rate u (> 0 approaching).
@@ -169,18 +175,62 @@ impl MaterialPair {
         let shear_compliance = |m: &Elastic| {
             2.0 * (2.0 - m.poisson_ratio) * (1.0 + m.poisson_ratio) / m.youngs_modulus_pa
         };
-        let mut pair = MaterialPair {
+        let pair = MaterialPair {
             model,
             y_star: 1.0 / (compliance(&a) + compliance(&b)),
             g_star: 1.0 / (shear_compliance(&a) + shear_compliance(&b)),
             friction,
-            beta_n: textbook_beta(normal_restitution),
+            beta_n: 0.0,
             beta_t: textbook_beta(tangential_restitution),
-        };
-        if rule == DampingRule::Calibrated {
-            pair.beta_n = calibrated_beta(&pair, normal_restitution);
+            hertz_factors: [0.0; 4],
         }
-        pair
+        .with_beta_n(textbook_beta(normal_restitution));
+        match rule {
+            DampingRule::Calibrated => pair.with_beta_n(calibrated_beta(&pair, normal_restitution)),
+            DampingRule::Tsuji => pair,
+        }
+    }
+
+    /// This pair with normal damping `beta_n`, its factors derived again.
+    fn with_beta_n(mut self, beta_n: Real) -> Self {
+        self.beta_n = beta_n;
+        self.hertz_factors = [
+            4.0 / 3.0 * self.y_star,
+            -2.0 * SQRT_5_6 * self.beta_n * (2.0 * self.y_star).sqrt(),
+            8.0 * self.g_star,
+            -2.0 * SQRT_5_6 * self.beta_t * (8.0 * self.g_star).sqrt(),
+        ];
+        self
+    }
+
+    /// The stiffness model.
+    pub fn model(&self) -> StiffnessModel {
+        self.model
+    }
+
+    /// Effective Young's modulus Y*, Pa.
+    pub fn y_star(&self) -> Real {
+        self.y_star
+    }
+
+    /// Effective shear modulus G*, Pa.
+    pub fn g_star(&self) -> Real {
+        self.g_star
+    }
+
+    /// Coulomb friction coefficient C_fs.
+    pub fn friction(&self) -> Real {
+        self.friction
+    }
+
+    /// The normal damping's beta (<= 0; 0 for e = 1): calibrated or textbook, as built.
+    pub fn beta_n(&self) -> Real {
+        self.beta_n
+    }
+
+    /// The tangential damping's beta, ln e_t / sqrt(ln^2 e_t + pi^2).
+    pub fn beta_t(&self) -> Real {
+        self.beta_t
     }
 
     /// Duration of a head-on impact at `speed_mps` of effective mass `m_star` (kg) and radius
@@ -210,12 +260,8 @@ impl MaterialPair {
                 // S_n = 2 Y* a, K_t = 8 G* a with a = sqrt(R* d_n); sqrt(S m*) shares sqrt(a m*).
                 let a = (r_star * overlap).sqrt();
                 let root = (a * m_star).sqrt();
-                [
-                    4.0 / 3.0 * self.y_star * a,
-                    -2.0 * SQRT_5_6 * self.beta_n * (2.0 * self.y_star).sqrt() * root,
-                    8.0 * self.g_star * a,
-                    -2.0 * SQRT_5_6 * self.beta_t * (8.0 * self.g_star).sqrt() * root,
-                ]
+                let [kn, gn, kt, gt] = self.hertz_factors;
+                [kn * a, gn * root, kt * a, gt * root]
             }
             StiffnessModel::Linear {
                 normal_n_per_m,
@@ -303,6 +349,20 @@ pub fn contact_force(
     history: &mut Vector3,
     dt: Real,
 ) -> ContactForce {
+    contact_force_with::<true>(pair, g, v_rel, history, dt)
+}
+
+/// [`contact_force`], with its energy split only when `ENERGY` (else
+/// [`ContactEnergy::default`]): the force and the history are the same either way, to the
+/// bit, since nothing of the split feeds back into them.
+#[inline]
+pub fn contact_force_with<const ENERGY: bool>(
+    pair: &MaterialPair,
+    g: &ContactGeometry,
+    v_rel: Vector3,
+    history: &mut Vector3,
+    dt: Real,
+) -> ContactForce {
     let n = g.normal;
     let vn = v_rel.dot(&n);
     let vt = v_rel - n * vn;
@@ -339,9 +399,13 @@ pub fn contact_force(
         force: n * normal_n + tangential,
         normal_n,
         sliding,
-        energy: contact_energy(
-            pair, g, kn, gt, kt, vn, normal_n, vt, h_before, h, tangential, sliding, dt,
-        ),
+        energy: if ENERGY {
+            contact_energy(
+                pair, g, kn, gt, kt, vn, normal_n, vt, h_before, h, tangential, sliding, dt,
+            )
+        } else {
+            ContactEnergy::default()
+        },
     }
 }
 

@@ -126,6 +126,10 @@ pub struct SphereSim {
     pub stats: ForceStats,
     /// Wall time per stage.
     pub seconds: StageSeconds,
+    /// Whether the force stage splits the contacts' energy (`stats.energy`; on by default):
+    /// off, a step computes only the motion, as a benchmark against engines that keep no
+    /// such account does.
+    pub energy_audit: bool,
     /// The last checked-good snapshot, taken every [`SNAPSHOT_EVERY`] steps.
     last_good: Option<Snapshot>,
     /// Whether the velocities are the leapfrog's half-step ones.
@@ -153,6 +157,7 @@ impl SphereSim {
             steps: 0,
             stats: ForceStats::default(),
             seconds: StageSeconds::default(),
+            energy_audit: true,
             last_good: None,
             half_step: false,
         };
@@ -213,7 +218,10 @@ impl SphereSim {
                 &self.near_walls,
                 &self.interactions,
                 dt,
-                ForceOptions::default(),
+                ForceOptions {
+                    without_energy: !self.energy_audit,
+                    ..ForceOptions::default()
+                },
             )
         });
         let result = seconds.time(Stage::Checks, || self.check(BadState::default()));

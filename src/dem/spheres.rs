@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use super::contact_law::{
-    ContactEnergy, ContactForce, ContactGeometry, MaterialPair, contact_force, mass_share,
+    ContactEnergy, ContactForce, ContactGeometry, MaterialPair, contact_force_with, mass_share,
     pair_mass,
 };
 use super::neighbours::NeighbourList;
@@ -129,6 +129,9 @@ pub struct ForceOptions<'a> {
     /// The spheres to compute (sorted, disjoint ranges: the active clumps'); all if `None`.
     /// The others are left as they were, as inactive ones are.
     pub ranges: Option<&'a [Range<usize>]>,
+    /// Leave out the contacts' energy split ([`ForceStats::energy`] stays zero; the forces
+    /// are the same to the bit): for a system whose energy nobody audits.
+    pub without_energy: bool,
 }
 
 /// How many sphere contacts one rigid clump shares with another, and how many of its spheres
@@ -287,10 +290,11 @@ pub struct SphereView<'a> {
 
 /// The contact of touching spheres `a` and `b` on `a` (`d` = a.x - b.x, `dist2` = |d|^2 <
 /// (r_a + r_b)^2), the pair's effective mass shared among `contacts` (see [`mass_share`]):
-/// the contact force, its torque on `a` about a's centre, and the overlap.
+/// the contact force (with its energy split when `ENERGY`), its torque on `a` about a's
+/// centre, and the overlap.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn sphere_pair_force(
+pub fn sphere_pair_force<const ENERGY: bool>(
     law: &MaterialPair,
     a: &SphereState,
     b: &SphereState,
@@ -313,16 +317,16 @@ pub fn sphere_pair_force(
         r_star: a.r * b.r / reach,
         m_star: mass_share(pair_mass(a.m, b.m), contacts),
     };
-    let c = contact_force(law, &g, v_rel, history, dt);
+    let c = contact_force_with::<ENERGY>(law, &g, v_rel, history, dt);
     let torque = (-normal * li).cross(&c.force);
     (c, torque, overlap)
 }
 
 /// The contact of sphere `a` with a wall of normal `normal` at `dist` < r_a from its centre,
-/// its mass shared among `contacts`: the contact force, its torque about a's centre, and the
-/// overlap.
+/// its mass shared among `contacts`: the contact force (with its energy split when
+/// `ENERGY`), its torque about a's centre, and the overlap.
 #[inline(always)]
-pub fn sphere_wall_force(
+pub fn sphere_wall_force<const ENERGY: bool>(
     law: &MaterialPair,
     a: &SphereState,
     normal: Vector3,
@@ -340,7 +344,7 @@ pub fn sphere_wall_force(
         r_star: a.r,
         m_star: mass_share(a.m, contacts),
     };
-    let c = contact_force(law, &g, v_rel, history, dt);
+    let c = contact_force_with::<ENERGY>(law, &g, v_rel, history, dt);
     let torque = (-normal * li).cross(&c.force);
     (c, torque, overlap)
 }
@@ -352,6 +356,23 @@ pub fn sphere_wall_force(
 /// marks it in `sleeping.woken`. With `options.shares` (spheres of rigid clumps), the
 /// effective mass of each contact is divided among the contacts its two bodies share.
 pub fn compute_forces(
+    s: &mut SphereSet,
+    list: &mut NeighbourList,
+    wall_history: &mut [[Vector3; MAX_WALLS]],
+    near_walls: &[u8],
+    inter: &SphereInteractions,
+    dt: Real,
+    options: ForceOptions<'_>,
+) -> ForceStats {
+    if options.without_energy {
+        forces_of::<false>(s, list, wall_history, near_walls, inter, dt, options)
+    } else {
+        forces_of::<true>(s, list, wall_history, near_walls, inter, dt, options)
+    }
+}
+
+/// [`compute_forces`], with the energy split when `ENERGY`.
+fn forces_of<const ENERGY: bool>(
     s: &mut SphereSet,
     list: &mut NeighbourList,
     wall_history: &mut [[Vector3; MAX_WALLS]],
@@ -425,7 +446,7 @@ pub fn compute_forces(
                         }
                         continue;
                     }
-                    let (c, torque, overlap) = sphere_pair_force(
+                    let (c, torque, overlap) = sphere_pair_force::<ENERGY>(
                         &inter.sphere_sphere,
                         &SphereState::of(s_in, i),
                         &SphereState::of(s_in, j),
@@ -454,7 +475,7 @@ pub fn compute_forces(
                         }
                         continue;
                     }
-                    let (c, torque, overlap) = sphere_wall_force(
+                    let (c, torque, overlap) = sphere_wall_force::<ENERGY>(
                         &inter.sphere_wall,
                         &SphereState::of(s_in, i),
                         wall.normal,

@@ -478,7 +478,7 @@ impl CompositeContacts {
                             continue;
                         };
                         let j = index[slot] as usize;
-                        let (c, torque, overlap) = sphere_pair_force(
+                        let (c, torque, overlap) = sphere_pair_force::<true>(
                             &inter.sphere_sphere,
                             &si,
                             &SphereState::of(view, j),
@@ -505,7 +505,7 @@ impl CompositeContacts {
                             }
                             continue;
                         };
-                        let (c, torque, overlap) = sphere_wall_force(
+                        let (c, torque, overlap) = sphere_wall_force::<true>(
                             &inter.sphere_wall,
                             &si,
                             walls[k_wall].normal,
