@@ -220,11 +220,20 @@ struct Ploughed {
     /// Neighbour-list builds, and woken floes given their rows without one.
     builds: usize,
     rows_added: usize,
+    /// Sphere-steps the force stage computed.
+    sphere_steps: usize,
 }
 
 /// A 12 x 6 field of floes resting on the floor, and a 0.3 m wide box driven through its middle
 /// at 0.3 m/s for 0.8 s, with `configure` applied before the floes settle.
 fn plough(configure: impl FnOnce(&mut FloeSim)) -> Ploughed {
+    plough_in(configure, true)
+}
+
+/// The box ploughing the floes on a floor under gravity (`floor`), or held in the plane of
+/// their centres with no floor and no gravity, as floating floes are (most of their spheres
+/// then touch nothing).
+fn plough_in(configure: impl FnOnce(&mut FloeSim), floor: bool) -> Ploughed {
     let h = 0.02;
     let size = Vector3::new(0.1, 0.1, h);
     let mut b = FloeSimBuilder::new();
@@ -246,7 +255,11 @@ fn plough(configure: impl FnOnce(&mut FloeSim)) -> Ploughed {
     let mut collider = MeshCollider::new(&plough_mesh, start, pair(ICE, RIGID, 0.4)).unwrap();
     let speed = 0.3;
     collider.velocity = Vector3::new(speed, 0.0, 0.0);
-    let walls = Wall::open_box(Point3::new(-1.5, -1.0, 0.0), Point3::new(1.5, 1.0, 1.0));
+    let mut walls = Wall::open_box(Point3::new(-1.5, -1.0, 0.0), Point3::new(1.5, 1.0, 1.0));
+    if !floor {
+        walls.remove(0);
+    }
+    let gravity = if floor { -G } else { 0.0 };
     let inter = SphereInteractions {
         sphere_sphere: pair(ICE, ICE, 0.1),
         sphere_wall: pair(ICE, RIGID, 0.4),
@@ -254,7 +267,13 @@ fn plough(configure: impl FnOnce(&mut FloeSim)) -> Ploughed {
         gravity: Vector3::zeros(),
     };
     let dt = 2e-5;
-    let mut sim = b.build(inter, Vector3::new(0.0, 0.0, -G), Some(collider), 0.002, dt);
+    let mut sim = b.build(
+        inter,
+        Vector3::new(0.0, 0.0, gravity),
+        Some(collider),
+        0.002,
+        dt,
+    );
     configure(&mut sim);
     // The floes start exactly touching the floor: let them settle (and fall asleep).
     sim.run((0.3 / dt) as usize).unwrap();
@@ -282,6 +301,7 @@ fn plough(configure: impl FnOnce(&mut FloeSim)) -> Ploughed {
         bits,
         builds: sim.neighbour_builds(),
         rows_added: sim.woken_rows_added(),
+        sphere_steps: sim.sphere_steps(),
     }
 }
 
@@ -350,6 +370,37 @@ fn woken_floes_given_their_rows_step_as_with_the_list_rebuilt() {
         rebuilt.builds
     );
     assert_eq!(rebuilt.rows_added, 0);
+}
+
+#[test]
+fn only_the_spheres_with_a_neighbour_a_wall_or_the_hull_near_are_computed_bit_for_bit() {
+    // Sleeping and coasting on, as in a run: the force stage computes the spheres of the
+    // touching floes that have a neighbour or a wall in the list or are near the hull, or
+    // every sphere of those floes.
+    let run = |every: bool| {
+        plough_in(
+            |sim| {
+                sleeping(sim);
+                sim.external_every = 10;
+                sim.activity.coast_margin_m = Some(0.002);
+                sim.compute_every_sphere(every);
+            },
+            false,
+        )
+    };
+    let (some, every) = (run(false), run(true));
+    println!(
+        "sphere-steps computed {} of {}; mean force {:.5} N",
+        some.sphere_steps, every.sphere_steps, some.mean_force.x
+    );
+    assert!(some.mean_force.x < -0.1, "the box pushes floes");
+    assert!(some.bits == every.bits, "the steps differ");
+    assert!(
+        2 * some.sphere_steps < every.sphere_steps,
+        "{} sphere-steps computed, {} with every sphere",
+        some.sphere_steps,
+        every.sphere_steps
+    );
 }
 
 #[test]

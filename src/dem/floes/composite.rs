@@ -42,6 +42,26 @@ pub struct CompositeContacts {
     /// posed only for a build or for the hull.
     #[serde(skip)]
     listed: Vec<bool>,
+    /// Per sphere: it has a neighbour or a wall in the list built last. The list is
+    /// symmetric, so a sphere that is not live is in no live sphere's row either: until the
+    /// next build it can touch nothing but the hull.
+    #[serde(skip)]
+    live: Vec<bool>,
+    /// The spheres this step's contacts read, floe by floe (the touching floes' live spheres
+    /// and those near the hull, ascending): the only ones posed, computed and summed in it.
+    #[serde(skip)]
+    computed: Vec<u32>,
+    /// Per touching floe (in the order of `touching`), where its spheres start in
+    /// `computed` (one more entry than touching floes).
+    #[serde(skip)]
+    computed_at: Vec<usize>,
+    /// Compute every sphere of the touching floes, live or not (a test knob: the steps are
+    /// the same bit for bit, only slower).
+    #[serde(skip)]
+    pub(super) every_sphere: bool,
+    /// Sphere-steps computed so far (the sum over the steps of [`Self::computed`]'s length).
+    #[serde(skip)]
+    pub(super) sphere_steps: usize,
     /// The spheres of the active floes, with the woken flags (with sleeping or coasting on).
     #[serde(skip)]
     mask: Option<SleepMask>,
@@ -64,6 +84,11 @@ impl CompositeContacts {
             near_walls: Vec::new(),
             built_pose: (0..nb).map(|k| (bodies.x[k], bodies.q[k])).collect(),
             listed: vec![false; nb],
+            live: vec![false; spheres.len()],
+            computed: Vec::new(),
+            computed_at: vec![0],
+            every_sphere: false,
+            sphere_steps: 0,
             mask: None,
             touching: Vec::new(),
             rows_added: 0,
@@ -108,7 +133,9 @@ impl CompositeContacts {
                 self.add_rows(spheres, walls, joined);
             }
             self.touching = self.touching_floes(spheres, activity, hull_candidates);
-            spheres.pose_floes(b, &union(&self.touching, &pending));
+            self.select_computed(spheres, hull_candidates);
+            spheres.pose_floes(b, &pending);
+            spheres.pose_selected(b, &self.touching, &self.computed, &self.computed_at);
             return;
         }
         // With sleeping on, the rows of the awake floes only (a sleeping floe takes no part
@@ -126,8 +153,36 @@ impl CompositeContacts {
         }
         self.rebuild(b, size, spheres, walls, awake.as_deref());
         self.touching = self.touching_floes(spheres, activity, hull_candidates);
+        self.select_computed(spheres, hull_candidates);
         // The floes touching something are moving ones: posed above.
         debug_assert!(self.touching.iter().all(|k| posed.binary_search(k).is_ok()));
+    }
+
+    /// Finds [`Self::computed`]: the spheres of the touching floes that are live or among the
+    /// hull's candidates (`hull_candidates`, ascending sphere indices).
+    fn select_computed(&mut self, spheres: &FloeSpheres, hull_candidates: Option<&[u32]>) {
+        let near_hull = hull_candidates.unwrap_or(&[]);
+        let mut hull = near_hull.iter().copied().peekable();
+        self.computed.clear();
+        self.computed_at.clear();
+        self.computed_at.push(0);
+        for &k in &self.touching {
+            for i in spheres.of(k as usize) {
+                let i = i as u32;
+                while hull.next_if(|&c| c < i).is_some() {}
+                let near_hull = hull.next_if_eq(&i).is_some();
+                if self.every_sphere || self.live[i as usize] || near_hull {
+                    self.computed.push(i);
+                }
+            }
+            self.computed_at.push(self.computed.len());
+        }
+        self.sphere_steps += self.computed.len();
+    }
+
+    /// The spheres of touching floe number `t` (in `touching`) that this step computes.
+    fn computed_of(&self, t: usize) -> &[u32] {
+        &self.computed[self.computed_at[t]..self.computed_at[t + 1]]
     }
 
     /// The floes whose spheres take part in contacts in this step, ascending: the active
@@ -201,22 +256,29 @@ impl CompositeContacts {
         self.refresh_listed(spheres);
     }
 
-    /// Recomputes [`Self::listed`] from the neighbour list.
+    /// Recomputes [`Self::live`] and [`Self::listed`] from the neighbour list.
     pub(super) fn refresh_listed(&mut self, spheres: &FloeSpheres) {
+        self.live.resize(spheres.len(), true);
         if self.list.offsets.len() != spheres.len() + 1 || self.near_walls.len() != spheres.len() {
             self.listed.fill(true);
+            self.live.fill(true);
             return;
         }
         for k in 0..self.listed.len() {
-            self.listed[k] = self.lists(spheres, k);
+            self.listed[k] = self.refresh_live(spheres, k);
         }
     }
 
-    /// Whether some sphere of floe `k` has a neighbour or a wall in the list.
-    fn lists(&self, spheres: &FloeSpheres, k: usize) -> bool {
-        let r = spheres.of(k);
+    /// Recomputes the live flags of floe `k`'s spheres: whether each has a neighbour or a
+    /// wall in the list. Returns whether one has.
+    fn refresh_live(&mut self, spheres: &FloeSpheres, k: usize) -> bool {
         let offsets = &self.list.offsets;
-        offsets[r.end] > offsets[r.start] || self.near_walls[r].iter().any(|&w| w != 0)
+        let mut any = false;
+        for i in spheres.of(k) {
+            self.live[i] = offsets[i + 1] > offsets[i] || self.near_walls[i] != 0;
+            any |= self.live[i];
+        }
+        any
     }
 
     /// Gives the floes `woken` (ascending; asleep or awake at the last build, asleep since,
@@ -285,7 +347,7 @@ impl CompositeContacts {
         self.list.replace_rows(&ranges, &rows, &at);
         for &w in &need {
             let k = woken[w] as usize;
-            self.listed[k] = self.lists(spheres, k);
+            self.listed[k] = self.refresh_live(spheres, k);
         }
         self.rows_added += need.len();
     }
@@ -392,21 +454,25 @@ impl CompositeContacts {
         let mask = self.mask.as_ref();
         let walls = &inter.walls;
         let slots = ranges.iter().map(|r| offsets[r.start]..offsets[r.end]);
+        let (computed, computed_at) = (&self.computed, &self.computed_at);
         let tasks: Vec<_> = ranges
             .iter()
-            .map(|r| r.start)
+            .enumerate()
+            .map(|(t, r)| (r.start, &computed[computed_at[t]..computed_at[t + 1]]))
             .zip(disjoint_mut(&mut s.f, ranges.iter().cloned()))
             .zip(disjoint_mut(&mut s.t, ranges.iter().cloned()))
             .zip(disjoint_mut(&mut self.list.history, slots))
             .zip(disjoint_mut(&mut self.wall_history, ranges.iter().cloned()))
-            .map(|((((i0, f), t), h), wh)| (i0, f, t, h, wh))
+            .map(|(((((i0, sel), f), t), h), wh)| (i0, sel, f, t, h, wh))
             .collect();
         let done: Vec<(ForceStats, ClumpContacts)> = tasks
             .into_par_iter()
             .with_min_len(8)
-            .map(|(i0, f, t, h, wh)| {
+            .map(|(i0, sel, f, t, h, wh)| {
                 let h_base = offsets[i0];
-                let spheres = i0..i0 + f.len();
+                // Only the floe's computed spheres: the others have no neighbour and no wall
+                // in the list, and are not near the hull (their force is not read).
+                let spheres = sel.iter().map(|&i| i as usize);
                 // Pass 1, the narrow phase: the touching slots (with d = x_i - x_j and |d|^2)
                 // and walls (with the distance), in order, and their counts.
                 let mut pairs: Vec<(u32, u16)> = Vec::new();
@@ -454,7 +520,8 @@ impl CompositeContacts {
                 let mut stats = ForceStats::default();
                 let mut hit = hits.iter().peekable();
                 let mut wall_hit = wall_hits.iter().peekable();
-                for (k, i) in spheres.enumerate() {
+                for i in spheres {
+                    let k = i - i0;
                     let row = offsets[i]..offsets[i + 1];
                     if let Some(mask) = mask
                         && !mask.active[i]
@@ -554,20 +621,21 @@ impl CompositeContacts {
         }
     }
 
-    /// Floe `k`'s contact force and torque (about its centre) of this step: its spheres'
-    /// summed, in order (none for a floe touching nothing).
+    /// Floe `k`'s contact force and torque (about its centre) of this step: its computed
+    /// spheres' summed, in order (none for a floe touching nothing; the others' forces are
+    /// zero, and leaving out a zero leaves the sum the same to the bit).
     pub(super) fn floe_force(
         &self,
         b: &BodySet,
         spheres: &FloeSpheres,
         k: usize,
     ) -> (Vector3, Vector3) {
-        if self.touching.binary_search(&(k as u32)).is_err() {
+        let Ok(t) = self.touching.binary_search(&(k as u32)) else {
             return (Vector3::zeros(), Vector3::zeros());
-        }
+        };
         let s = &spheres.set;
         let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
-        for i in spheres.of(k) {
+        for i in self.computed_of(t).iter().map(|&i| i as usize) {
             force += s.f[i];
             torque += s.t[i] + (s.x[i] - b.x[k]).cross(&s.f[i]);
         }

@@ -76,6 +76,22 @@ impl FloeContacts {
         }
     }
 
+    /// Composite sphere-steps computed so far (see [`CompositeContacts`]; 0 for plates).
+    pub(super) fn sphere_steps(&self) -> usize {
+        match self {
+            FloeContacts::Composite(c) => c.sphere_steps,
+            FloeContacts::RoundedPlate(_) => 0,
+        }
+    }
+
+    /// Whether the composite force stage computes every sphere of the touching floes (a test
+    /// knob; no effect on plates).
+    pub(super) fn set_every_sphere(&mut self, on: bool) {
+        if let FloeContacts::Composite(c) = self {
+            c.every_sphere = on;
+        }
+    }
+
     /// The broad phase: the neighbour-list check and, if it is stale (or `rebuild`), a
     /// rebuild, else the rows of the floes `joined` (ascending: woken since the last build);
     /// the spheres the step's contacts read posed, with the pending ones; `hull`: the spheres

@@ -244,6 +244,20 @@ impl FloeSim {
         self.contacts.rows_added()
     }
 
+    /// Sphere-steps the composite force stage computed so far: in each step the spheres of
+    /// the floes touching something that have a neighbour or a wall in the list, or are near
+    /// the hull (0 for rounded plates).
+    pub fn sphere_steps(&self) -> usize {
+        self.contacts.sphere_steps()
+    }
+
+    /// Computes every sphere of the floes touching something, not only those with a
+    /// neighbour, a wall or the hull near (off by default; the steps are the same bit for
+    /// bit, only slower).
+    pub fn compute_every_sphere(&mut self, on: bool) {
+        self.contacts.set_every_sphere(on);
+    }
+
     /// The last snapshot that passed the checks.
     pub fn last_good_state(&self) -> Option<&FloeSnapshot> {
         self.last_good.as_ref()

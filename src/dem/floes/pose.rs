@@ -2,7 +2,8 @@
 //! under both floe models), their layout in the floes, and their posing from the floes'
 //! poses. The spheres are posed once per step, in the broad phase (the contact model's
 //! `broad_phase`): those that a contact of the step reads (every moving floe's for a
-//! neighbour build, else the touching floes'; the hull's candidates for rounded plates), and
+//! neighbour build, else those of the touching floes with a neighbour or a wall in the list
+//! and those near the hull; the hull's candidates for rounded plates), and
 //! those of the floes whose state changed outside a step (fallen asleep, or brought back from
 //! coasting), which are marked pending until then: their bodies do not move before it.
 
@@ -138,11 +139,41 @@ impl FloeSpheres {
             .with_min_len(16)
             .for_each(|(k, r, xk, vk, wk, mk)| {
                 for (i, o) in sphere_offset[r.clone()].iter().enumerate() {
-                    let arm = b.q[k] * o;
-                    xk[i] = b.x[k] + arm;
-                    vk[i] = b.v[k] + b.w[k].cross(&arm);
-                    wk[i] = b.w[k];
-                    mk[i] = b.mass[k];
+                    (xk[i], vk[i], wk[i], mk[i]) = sphere_pose(b, k, o);
+                }
+            });
+    }
+
+    /// Puts the spheres `selected` of the floes `floes` (ascending) where their floes are:
+    /// floe `floes[t]`'s are `selected[at[t]..at[t + 1]]`, ascending.
+    pub(super) fn pose_selected(
+        &mut self,
+        b: &BodySet,
+        floes: &[u32],
+        selected: &[u32],
+        at: &[usize],
+    ) {
+        let sphere_offset = &self.sphere_offset;
+        let ranges = self.ranges(floes);
+        let s = &mut self.set;
+        let parts: Vec<_> = floes
+            .iter()
+            .enumerate()
+            .zip(&ranges)
+            .zip(disjoint_mut(&mut s.x, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut s.v, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut s.w, ranges.iter().cloned()))
+            .zip(disjoint_mut(&mut s.mass, ranges.iter().cloned()))
+            .map(|(((((t, r), xk), vk), wk), mk)| (t, r.start, xk, vk, wk, mk))
+            .collect();
+        parts
+            .into_par_iter()
+            .with_min_len(16)
+            .for_each(|((t, &k), i0, xk, vk, wk, mk)| {
+                let k = k as usize;
+                for &i in &selected[at[t]..at[t + 1]] {
+                    let (i, l) = (i as usize, i as usize - i0);
+                    (xk[l], vk[l], wk[l], mk[l]) = sphere_pose(b, k, &sphere_offset[i]);
                 }
             });
     }
@@ -153,11 +184,7 @@ impl FloeSpheres {
         for &i in which {
             let i = i as usize;
             let k = self.sphere_body[i] as usize;
-            let arm = b.q[k] * self.sphere_offset[i];
-            s.x[i] = b.x[k] + arm;
-            s.v[i] = b.v[k] + b.w[k].cross(&arm);
-            s.w[i] = b.w[k];
-            s.mass[i] = b.mass[k];
+            (s.x[i], s.v[i], s.w[i], s.mass[i]) = sphere_pose(b, k, &self.sphere_offset[i]);
         }
     }
 
@@ -168,6 +195,14 @@ impl FloeSpheres {
         self.set.radius = radius;
         self.pending = saved.pending;
     }
+}
+
+/// The world state of a sphere of floe `k` at body-frame `offset`: its centre, velocity,
+/// angular velocity (the floe's) and mass (the floe's, for the effective mass).
+#[inline]
+fn sphere_pose(b: &BodySet, k: usize, offset: &Vector3) -> (Vector3, Vector3, Vector3, Real) {
+    let arm = b.q[k] * offset;
+    (b.x[k] + arm, b.v[k] + b.w[k].cross(&arm), b.w[k], b.mass[k])
 }
 
 /// Sorted union of two ascending lists.
