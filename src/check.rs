@@ -526,6 +526,22 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
             note: String::new(),
         });
     }
+    if scene.time.region_of_influence {
+        report.rows.push(CheckRow {
+            check: "region of influence",
+            value: format!(
+                "{} frozen floes within the hull's reach at its searches",
+                run.frozen_near_hull
+            ),
+            limit: "0".into(),
+            verdict: if run.frozen_near_hull == 0 {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            },
+            note: String::new(),
+        });
+    }
     finish(report)
 }
 

@@ -121,12 +121,35 @@ fn plough(region: bool) -> (Vec<Vector3>, Vector3, Vec<bool>, u64) {
             }
         }
     });
+    assert_eq!(
+        sim.activity.frozen_near_hull, 0,
+        "the hull's searches found frozen floes within its reach"
+    );
     (
         sim.bodies.x.clone(),
         force,
         ever_frozen,
         sim.activity.awake_body_steps,
     )
+}
+
+#[test]
+fn a_region_that_freezes_floes_the_hull_reaches_is_counted() {
+    // A margin of -1 m freezes floes that the box is about to reach: its searches find them.
+    let mut centres = Vec::new();
+    for i in 0..4 {
+        centres.push((-1.0 + 0.105 * i as Real, 0.0));
+    }
+    let v = vec![Vector3::zeros(); centres.len()];
+    let mut sim = field(&centres, &v, box_hull(-1.35, 1.0), false);
+    sim.enable_region(-1.0);
+    sim.sleep_all();
+    sail(&mut sim, (0.5 / DT) as usize, DRAG_PER_S, |_| {});
+    assert!(sim.frozen_count() > 0, "no floe was frozen");
+    assert!(
+        sim.activity.frozen_near_hull > 0,
+        "frozen floes within the hull's reach were not counted"
+    );
 }
 
 #[test]

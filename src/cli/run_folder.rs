@@ -139,6 +139,10 @@ pub struct SpeedSummary {
     /// Floes frozen at the end, out of the hull's reach (absent in older folders).
     #[serde(default)]
     pub floes_frozen: usize,
+    /// Frozen floes found within the hull's reach at its searches, since the last restart
+    /// (should be 0; absent in older folders).
+    #[serde(default)]
+    pub frozen_near_hull: usize,
     pub stage_seconds: StageSeconds,
     /// The coupled mode's CFD open-water resistance and what the coupling did (absent in
     /// runs on an embedded flow).
@@ -184,6 +188,7 @@ impl SpeedSummary {
             woken_rows: r.woken_rows,
             coast_violations: r.coast_violations,
             floes_frozen: r.floes_frozen,
+            frozen_near_hull: r.frozen_near_hull,
             stage_seconds: r.stage_seconds,
             coupled,
             energy: r.energy,

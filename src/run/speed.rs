@@ -98,6 +98,10 @@ pub struct SpeedRun {
     /// Floes frozen at the end, out of the hull's reach (`time.region_of_influence`).
     #[serde(default)]
     pub floes_frozen: usize,
+    /// Frozen floes found within the hull's reach at its searches (should be 0; counted
+    /// since the last restart).
+    #[serde(default)]
+    pub frozen_near_hull: usize,
     /// The channel behind the ship at the end.
     pub channel: Option<ChannelReport>,
     /// Whether the speed ran to its end (not stopped).
@@ -775,6 +779,7 @@ impl SpeedRunner {
             woken_rows: self.sim.woken_rows_added(),
             coast_violations: self.sim.activity.coast_violations,
             floes_frozen: self.sim.frozen_count(),
+            frozen_near_hull: self.sim.activity.frozen_near_hull,
             channel,
             energy: p
                 .energy_start

@@ -89,6 +89,11 @@ pub struct Activity {
     /// Coasting floes touched before their interval ended (the choice's bound failed); they
     /// are brought to the current time and stepped on.
     pub coast_violations: usize,
+    /// Frozen floes found within the hull's reach at its searches (summed over the
+    /// searches; the region's bound failed if it is not 0). Counted since the start or the
+    /// last restart (not in checkpoints).
+    #[serde(skip)]
+    pub frozen_near_hull: usize,
     /// Sum over steps of the awake floes (the work done).
     pub awake_body_steps: u64,
     /// Sum over steps of the coasting floes.
@@ -130,6 +135,7 @@ impl Activity {
             in_contact: vec![false; nb],
             coast_steps: 0,
             coast_violations: 0,
+            frozen_near_hull: 0,
             awake_body_steps: 0,
             coasting_body_steps: 0,
             struck: Vec::new(),

@@ -50,6 +50,10 @@ impl FloeSim {
     /// radius of the hull's surface plus the distance they and the hull can close before the
     /// next search (taken as twice the fastest hull point's and the fastest floe's speeds over
     /// that interval), then those floes' spheres within their radius plus that distance.
+    /// Frozen floes among them are counted in [`Activity::frozen_near_hull`]: the region of
+    /// influence promises there are none (its margin exceeds that distance).
+    ///
+    /// [`Activity::frozen_near_hull`]: super::activity::Activity::frozen_near_hull
     pub(super) fn hull_broad_phase(&mut self) {
         let Some(hull) = self.hull.as_ref() else {
             self.hull_contacts.candidates = None;
@@ -84,6 +88,13 @@ impl FloeSim {
                     })
                     .collect(),
             );
+            if self.activity.region_margin_m.is_some() {
+                let near = self.hull_contacts.near.as_deref().unwrap_or(&[]);
+                let frozen = &self.activity.frozen;
+                let mut floes = self.spheres.floes_of(near);
+                floes.retain(|&k| frozen[k as usize]);
+                self.activity.frozen_near_hull += floes.len();
+            }
         }
         let sphere_body = &self.spheres.sphere_body;
         let h = &self.hull_contacts;
