@@ -530,7 +530,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
         report.rows.push(CheckRow {
             check: "region of influence",
             value: format!(
-                "{} frozen floes within the hull's reach at its searches",
+                "{} times a frozen floe was within the hull's reach at one of its searches",
                 run.frozen_near_hull
             ),
             limit: "0".into(),

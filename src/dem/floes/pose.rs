@@ -22,7 +22,9 @@ use crate::math::{Real, Vector3};
 pub struct FloeSpheres {
     /// World state of the spheres (mass: the owning body's, for the effective mass). Only
     /// the spheres that a contact may read in a step are posed in it; the others are where
-    /// their floe was when they were last posed.
+    /// their floe was when they were last posed, and their force and torque are those of the
+    /// last step that computed them (a floe's force sums only the spheres computed in the
+    /// step).
     pub set: SphereSet,
     /// First sphere of each body (one more entry than bodies).
     #[serde(skip)]
