@@ -42,11 +42,11 @@ pub struct CompositeContacts {
     /// posed only for a build or for the hull.
     #[serde(skip)]
     listed: Vec<bool>,
-    /// Per sphere: it has a neighbour or a wall in the list built last. The list is
-    /// symmetric, so a sphere that is not live is in no live sphere's row either: until the
-    /// next build it can touch nothing but the hull.
+    /// Per floe: its live spheres, ascending: those with a neighbour or a wall in the list
+    /// built last. The list is symmetric, so a sphere that is not live is in no live sphere's
+    /// row either: until the next build it can touch nothing but the hull.
     #[serde(skip)]
-    live: Vec<bool>,
+    live: Vec<Vec<u32>>,
     /// The spheres this step's contacts read, floe by floe (the touching floes' live spheres
     /// and those near the hull, ascending): the only ones posed, computed and summed in it.
     #[serde(skip)]
@@ -84,7 +84,7 @@ impl CompositeContacts {
             near_walls: Vec::new(),
             built_pose: (0..nb).map(|k| (bodies.x[k], bodies.q[k])).collect(),
             listed: vec![false; nb],
-            live: vec![false; spheres.len()],
+            live: vec![Vec::new(); nb],
             computed: Vec::new(),
             computed_at: vec![0],
             every_sphere: false,
@@ -167,13 +167,30 @@ impl CompositeContacts {
         self.computed_at.clear();
         self.computed_at.push(0);
         for &k in &self.touching {
-            for i in spheres.of(k as usize) {
-                let i = i as u32;
-                while hull.next_if(|&c| c < i).is_some() {}
-                let near_hull = hull.next_if_eq(&i).is_some();
-                if self.every_sphere || self.live[i as usize] || near_hull {
-                    self.computed.push(i);
+            let r = spheres.of(k as usize);
+            let (start, end) = (r.start as u32, r.end as u32);
+            while hull.next_if(|&c| c < start).is_some() {}
+            let from = self.computed.len();
+            if self.every_sphere {
+                self.computed.extend(start..end);
+            } else {
+                self.computed.extend_from_slice(&self.live[k as usize]);
+            }
+            let merged = self.computed.len();
+            while let Some(c) = hull.next_if(|&c| c < end) {
+                self.computed.push(c);
+            }
+            if self.computed.len() > merged {
+                // The floe's live spheres and its spheres near the hull, in order, once.
+                self.computed[from..].sort_unstable();
+                let mut kept = from;
+                for n in from..self.computed.len() {
+                    if n == from || self.computed[n] != self.computed[kept - 1] {
+                        self.computed[kept] = self.computed[n];
+                        kept += 1;
+                    }
                 }
+                self.computed.truncate(kept);
             }
             self.computed_at.push(self.computed.len());
         }
@@ -258,10 +275,13 @@ impl CompositeContacts {
 
     /// Recomputes [`Self::live`] and [`Self::listed`] from the neighbour list.
     pub(super) fn refresh_listed(&mut self, spheres: &FloeSpheres) {
-        self.live.resize(spheres.len(), true);
+        self.live.resize(self.listed.len(), Vec::new());
         if self.list.offsets.len() != spheres.len() + 1 || self.near_walls.len() != spheres.len() {
+            // No list yet: every sphere may touch.
             self.listed.fill(true);
-            self.live.fill(true);
+            for (k, live) in self.live.iter_mut().enumerate() {
+                *live = spheres.of(k).map(|i| i as u32).collect();
+            }
             return;
         }
         for k in 0..self.listed.len() {
@@ -269,16 +289,19 @@ impl CompositeContacts {
         }
     }
 
-    /// Recomputes the live flags of floe `k`'s spheres: whether each has a neighbour or a
-    /// wall in the list. Returns whether one has.
+    /// Recomputes floe `k`'s live spheres: those with a neighbour or a wall in the list.
+    /// Returns whether it has one.
     fn refresh_live(&mut self, spheres: &FloeSpheres, k: usize) -> bool {
-        let offsets = &self.list.offsets;
-        let mut any = false;
-        for i in spheres.of(k) {
-            self.live[i] = offsets[i + 1] > offsets[i] || self.near_walls[i] != 0;
-            any |= self.live[i];
-        }
-        any
+        let (offsets, near_walls) = (&self.list.offsets, &self.near_walls);
+        let live = &mut self.live[k];
+        live.clear();
+        live.extend(
+            spheres
+                .of(k)
+                .filter(|&i| offsets[i + 1] > offsets[i] || near_walls[i] != 0)
+                .map(|i| i as u32),
+        );
+        !live.is_empty()
     }
 
     /// Gives the floes `woken` (ascending; asleep or awake at the last build, asleep since,

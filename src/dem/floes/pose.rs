@@ -201,7 +201,7 @@ impl FloeSpheres {
 
 /// The world state of a sphere of floe `k` at body-frame `offset`: its centre, velocity,
 /// angular velocity (the floe's) and mass (the floe's, for the effective mass).
-#[inline]
+#[inline(always)]
 fn sphere_pose(b: &BodySet, k: usize, offset: &Vector3) -> (Vector3, Vector3, Vector3, Real) {
     let arm = b.q[k] * offset;
     (b.x[k] + arm, b.v[k] + b.w[k].cross(&arm), b.w[k], b.mass[k])
