@@ -72,6 +72,13 @@ pub enum Verdict {
     Refused,
 }
 
+impl Verdict {
+    /// Pass when `within` holds, else fail.
+    pub fn pass_if(within: bool) -> Verdict {
+        if within { Verdict::Pass } else { Verdict::Fail }
+    }
+}
+
 impl std::fmt::Display for Verdict {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
@@ -296,11 +303,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
             }
         ),
         limit: "exact counts, no overlap".into(),
-        verdict: if worst.is_none() {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
+        verdict: Verdict::pass_if(worst.is_none()),
         note: worst.map_or(String::new(), |(a, b, _)| {
             format!("floes {a} and {b} overlap as generated")
         }),
@@ -413,11 +416,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
             None => format!("finite through {} steps", run.steps),
         },
         limit: "no NaN, no Inf".into(),
-        verdict: if blowup.is_none() {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
+        verdict: Verdict::pass_if(blowup.is_none()),
         note: blowup.clone().unwrap_or_default(),
     });
     let deepest = floe_overlap.max(hull_overlap);
@@ -429,11 +428,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
             100.0 * hull_overlap / h
         ),
         limit: format!("<= {:.0} % of h", 100.0 * OVERLAP_LIMIT_OF_H),
-        verdict: if deepest <= OVERLAP_LIMIT_OF_H * h {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
+        verdict: Verdict::pass_if(deepest <= OVERLAP_LIMIT_OF_H * h),
         note: overlap_note(deepest, h, scene.ice.youngs_modulus_pa.get(), speed),
     });
     let e_ship = scene.contact.ship_ice.normal_restitution.get();
@@ -442,11 +437,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
         check: "fastest floe",
         value: format!("{fastest:.3} m/s ({:.2} U)", fastest / speed),
         limit: format!("<= 2 (1 + e) U = {bound:.3} m/s"),
-        verdict: if fastest <= bound {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
+        verdict: Verdict::pass_if(fastest <= bound),
         note: String::new(),
     });
     if blowup.is_some() {
@@ -479,11 +470,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
                 "<= (dt / t_c) x dissipated + (dt / t_c)^2 x work = {:.3} %",
                 100.0 * report.figures.energy_bound_fraction
             ),
-            verdict: if met_ice && audit.residual_j.abs() <= bound_j {
-                Verdict::Pass
-            } else {
-                Verdict::Fail
-            },
+            verdict: Verdict::pass_if(met_ice && audit.residual_j.abs() <= bound_j),
             note: if met_ice {
                 String::new()
             } else {
@@ -506,11 +493,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
             (m1 - m0) / m0
         ),
         limit: "all floes, mass to 1e-12".into(),
-        verdict: if conserved {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
+        verdict: Verdict::pass_if(conserved),
         note: String::new(),
     });
     if scene.time.coasting {
@@ -518,11 +501,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
             check: "coasting",
             value: format!("{} floes touched while coasting", run.coast_violations),
             limit: "0".into(),
-            verdict: if run.coast_violations == 0 {
-                Verdict::Pass
-            } else {
-                Verdict::Fail
-            },
+            verdict: Verdict::pass_if(run.coast_violations == 0),
             note: String::new(),
         });
     }
@@ -534,11 +513,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
                 run.frozen_near_hull
             ),
             limit: "0".into(),
-            verdict: if run.frozen_near_hull == 0 {
-                Verdict::Pass
-            } else {
-                Verdict::Fail
-            },
+            verdict: Verdict::pass_if(run.frozen_near_hull == 0),
             note: String::new(),
         });
     }
