@@ -37,14 +37,11 @@ pub struct CompositeContacts {
     /// Per floe: its pose at the last neighbour build, asleep or awake (the list holds while
     /// no sphere has moved half the skin from it; a floe woken since has not moved from it).
     pub(super) built_pose: Vec<(Vector3, Rotation)>,
-    /// Per floe: some sphere of it has a neighbour or a wall in the list built last. The
-    /// others cannot touch another floe or a wall before the next build, so their spheres are
-    /// posed only for a build or for the hull.
-    #[serde(skip)]
-    listed: Vec<bool>,
     /// Per floe: its live spheres, ascending: those with a neighbour or a wall in the list
     /// built last. The list is symmetric, so a sphere that is not live is in no live sphere's
-    /// row either: until the next build it can touch nothing but the hull.
+    /// row either: until the next build it can touch nothing but the hull. A floe with a live
+    /// sphere is listed ([`Self::listed`]); the others cannot touch another floe or a wall
+    /// before the next build, so their spheres are posed only for a build or for the hull.
     #[serde(skip)]
     live: Vec<Vec<u32>>,
     /// The spheres this step's contacts read, floe by floe (the touching floes' live spheres
@@ -83,7 +80,6 @@ impl CompositeContacts {
             wall_history: vec![[Vector3::zeros(); MAX_WALLS]; spheres.len()],
             near_walls: Vec::new(),
             built_pose: (0..nb).map(|k| (bodies.x[k], bodies.q[k])).collect(),
-            listed: vec![false; nb],
             live: vec![Vec::new(); nb],
             computed: Vec::new(),
             computed_at: vec![0],
@@ -176,21 +172,15 @@ impl CompositeContacts {
             } else {
                 self.computed.extend_from_slice(&self.live[k as usize]);
             }
-            let merged = self.computed.len();
-            while let Some(c) = hull.next_if(|&c| c < end) {
-                self.computed.push(c);
-            }
-            if self.computed.len() > merged {
+            if hull.peek().is_some_and(|&c| c < end) {
                 // The floe's live spheres and its spheres near the hull, in order, once.
-                self.computed[from..].sort_unstable();
-                let mut kept = from;
-                for n in from..self.computed.len() {
-                    if n == from || self.computed[n] != self.computed[kept - 1] {
-                        self.computed[kept] = self.computed[n];
-                        kept += 1;
-                    }
+                let mut own = self.computed.split_off(from);
+                while let Some(c) = hull.next_if(|&c| c < end) {
+                    own.push(c);
                 }
-                self.computed.truncate(kept);
+                own.sort_unstable();
+                own.dedup();
+                self.computed.append(&mut own);
             }
             self.computed_at.push(self.computed.len());
         }
@@ -214,11 +204,11 @@ impl CompositeContacts {
             .active_list
             .iter()
             .copied()
-            .filter(|&k| self.listed[k as usize])
+            .filter(|&k| self.listed(k as usize))
             .collect();
         if let Some(c) = hull_candidates {
             let mut near = spheres.floes_of(c);
-            near.retain(|&k| !self.listed[k as usize]);
+            near.retain(|&k| !self.listed(k as usize));
             touching.extend(near);
             touching.sort_unstable();
         }
@@ -273,25 +263,29 @@ impl CompositeContacts {
         self.refresh_listed(spheres);
     }
 
-    /// Recomputes [`Self::live`] and [`Self::listed`] from the neighbour list.
+    /// Whether some sphere of floe `k` has a neighbour or a wall in the list built last.
+    fn listed(&self, k: usize) -> bool {
+        !self.live[k].is_empty()
+    }
+
+    /// Recomputes [`Self::live`] from the neighbour list.
     pub(super) fn refresh_listed(&mut self, spheres: &FloeSpheres) {
-        self.live.resize(self.listed.len(), Vec::new());
+        let floes = self.built_pose.len();
+        self.live.resize(floes, Vec::new());
         if self.list.offsets.len() != spheres.len() + 1 || self.near_walls.len() != spheres.len() {
             // No list yet: every sphere may touch.
-            self.listed.fill(true);
             for (k, live) in self.live.iter_mut().enumerate() {
                 *live = spheres.of(k).map(|i| i as u32).collect();
             }
             return;
         }
-        for k in 0..self.listed.len() {
-            self.listed[k] = self.refresh_live(spheres, k);
+        for k in 0..floes {
+            self.refresh_live(spheres, k);
         }
     }
 
     /// Recomputes floe `k`'s live spheres: those with a neighbour or a wall in the list.
-    /// Returns whether it has one.
-    fn refresh_live(&mut self, spheres: &FloeSpheres, k: usize) -> bool {
+    fn refresh_live(&mut self, spheres: &FloeSpheres, k: usize) {
         let (offsets, near_walls) = (&self.list.offsets, &self.near_walls);
         let live = &mut self.live[k];
         live.clear();
@@ -301,7 +295,6 @@ impl CompositeContacts {
                 .filter(|&i| offsets[i + 1] > offsets[i] || near_walls[i] != 0)
                 .map(|i| i as u32),
         );
-        !live.is_empty()
     }
 
     /// Gives the floes `woken` (ascending; asleep or awake at the last build, asleep since,
@@ -370,7 +363,7 @@ impl CompositeContacts {
         self.list.replace_rows(&ranges, &rows, &at);
         for &w in &need {
             let k = woken[w] as usize;
-            self.listed[k] = self.refresh_live(spheres, k);
+            self.refresh_live(spheres, k);
         }
         self.rows_added += need.len();
     }

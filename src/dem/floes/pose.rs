@@ -123,27 +123,7 @@ impl FloeSpheres {
 
     /// Puts the spheres of the floes `floes` (ascending) where their floes are.
     pub(super) fn pose_floes(&mut self, b: &BodySet, floes: &[u32]) {
-        let sphere_offset = &self.sphere_offset;
-        let ranges = self.ranges(floes);
-        let s = &mut self.set;
-        // Each floe's spheres, as disjoint slices.
-        let parts: Vec<_> = floes
-            .iter()
-            .zip(&ranges)
-            .zip(disjoint_mut(&mut s.x, ranges.iter().cloned()))
-            .zip(disjoint_mut(&mut s.v, ranges.iter().cloned()))
-            .zip(disjoint_mut(&mut s.w, ranges.iter().cloned()))
-            .zip(disjoint_mut(&mut s.mass, ranges.iter().cloned()))
-            .map(|(((((&k, r), xk), vk), wk), mk)| (k as usize, r, xk, vk, wk, mk))
-            .collect();
-        parts
-            .into_par_iter()
-            .with_min_len(16)
-            .for_each(|(k, r, xk, vk, wk, mk)| {
-                for (i, o) in sphere_offset[r.clone()].iter().enumerate() {
-                    (xk[i], vk[i], wk[i], mk[i]) = sphere_pose(b, k, o);
-                }
-            });
+        self.pose_in_floes(b, floes, |_, r| r);
     }
 
     /// Puts the spheres `selected` of the floes `floes` (ascending) where their floes are:
@@ -155,9 +135,25 @@ impl FloeSpheres {
         selected: &[u32],
         at: &[usize],
     ) {
+        self.pose_in_floes(b, floes, |t, _| {
+            selected[at[t]..at[t + 1]].iter().map(|&i| i as usize)
+        });
+    }
+
+    /// Puts spheres of the floes `floes` (ascending) where their floes are, in parallel over
+    /// the floes: those `which(t, spheres of floe t)` gives for `floes[t]`.
+    fn pose_in_floes<I>(
+        &mut self,
+        b: &BodySet,
+        floes: &[u32],
+        which: impl Fn(usize, Range<usize>) -> I + Sync,
+    ) where
+        I: Iterator<Item = usize>,
+    {
         let sphere_offset = &self.sphere_offset;
         let ranges = self.ranges(floes);
         let s = &mut self.set;
+        // Each floe's spheres, as disjoint slices.
         let parts: Vec<_> = floes
             .iter()
             .enumerate()
@@ -166,15 +162,15 @@ impl FloeSpheres {
             .zip(disjoint_mut(&mut s.v, ranges.iter().cloned()))
             .zip(disjoint_mut(&mut s.w, ranges.iter().cloned()))
             .zip(disjoint_mut(&mut s.mass, ranges.iter().cloned()))
-            .map(|(((((t, r), xk), vk), wk), mk)| (t, r.start, xk, vk, wk, mk))
+            .map(|(((((t, r), xk), vk), wk), mk)| (t, r.clone(), xk, vk, wk, mk))
             .collect();
         parts
             .into_par_iter()
             .with_min_len(16)
-            .for_each(|((t, &k), i0, xk, vk, wk, mk)| {
-                let k = k as usize;
-                for &i in &selected[at[t]..at[t + 1]] {
-                    let (i, l) = (i as usize, i as usize - i0);
+            .for_each(|((t, &k), r, xk, vk, wk, mk)| {
+                let (k, i0) = (k as usize, r.start);
+                for i in which(t, r) {
+                    let l = i - i0;
                     (xk[l], vk[l], wk[l], mk[l]) = sphere_pose(b, k, &sphere_offset[i]);
                 }
             });
