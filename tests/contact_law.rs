@@ -3,7 +3,9 @@
 //!   (0.5) within 2 %, for Hertz-Mindlin (Tsuji damping) and linear spring-dashpot;
 //! - an elastic (e = 1) Hertz impact lasts 2.868 (m*^2 / (R* Y*^2 v))^(1/5) within 5 %;
 //! - many elastic, frictionless collisions in a closed box keep the kinetic energy to 1 %;
-//! - the normal force is never attractive.
+//! - the normal force is never attractive;
+//! - free spheres colliding with friction and damping keep their momentum and angular
+//!   momentum to rounding (each pair is evaluated once, its reaction added to the other).
 
 use packice::dem::contact_law::{
     ContactGeometry, DampingRule, Elastic, MaterialPair, StiffnessModel, contact_force,
@@ -220,6 +222,73 @@ fn elastic_frictionless_collisions_in_a_box_keep_the_kinetic_energy() {
     let e1 = sim.spheres.translational_energy() + sim.spheres.rotational_energy();
     assert!(collisions > 1000, "only {collisions} contact-steps");
     assert!(((e1 - e0) / e0).abs() < 0.01, "kinetic energy {e0} -> {e1}");
+}
+
+#[test]
+fn colliding_spheres_keep_momentum_and_angular_momentum() {
+    // A spinning, converging cloud of 5 x 5 x 5 spheres, no walls and no gravity, with
+    // friction and damping: only pair contacts act, so the total momentum and the angular
+    // momentum about the origin (orbital and spin) are constants of the motion, and the
+    // leapfrog keeps them to rounding.
+    let mut s = SphereSet::default();
+    let mut seed = 777u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
+    };
+    let spacing = 2.3 * R;
+    for i in 0..5 {
+        for j in 0..5 {
+            for k in 0..5 {
+                let x = (Vector3::new(i as Real, j as Real, k as Real) - Vector3::repeat(2.0))
+                    * spacing;
+                let v = -x * 20.0
+                    + Vector3::new(-x.y, x.x, 0.0) * 30.0
+                    + Vector3::new(rnd(), rnd(), rnd()) * 0.2;
+                let w = Vector3::new(rnd(), rnd(), rnd()) * 50.0;
+                s.push(x, v, w, R, RHO);
+            }
+        }
+    }
+    let momentum = |s: &SphereSet| -> Vector3 { (0..s.len()).map(|i| s.v[i] * s.mass[i]).sum() };
+    let angular = |s: &SphereSet| -> Vector3 {
+        (0..s.len())
+            .map(|i| s.x[i].cross(&(s.v[i] * s.mass[i])) + s.w[i] * s.inertia(i))
+            .sum()
+    };
+    // Scales of the sums, for the relative rounding.
+    let scale = |s: &SphereSet| -> (Real, Real) {
+        (0..s.len()).fold((0.0, 0.0), |(p, l), i| {
+            let mv = s.mass[i] * s.v[i].norm();
+            (
+                p + mv,
+                l + mv * s.x[i].norm() + s.inertia(i) * s.w[i].norm(),
+            )
+        })
+    };
+    let (p_scale, l_scale) = scale(&s);
+    let (p0, l0) = (momentum(&s), angular(&s));
+    let p = pair(StiffnessModel::HertzMindlin, 0.5, 0.4);
+    let dt = 0.05 * rayleigh_time(R, RHO, ICE.youngs_modulus_pa, ICE.poisson_ratio);
+    let mut sim = sim(s, p, vec![], dt);
+    let mut contact_steps = 0;
+    for _ in 0..4000 {
+        sim.step().unwrap();
+        contact_steps += sim.stats.sphere_contacts;
+    }
+    sim.synchronize();
+    let (p1, l1) = (momentum(&sim.spheres), angular(&sim.spheres));
+    assert!(contact_steps > 10_000, "only {contact_steps} contact-steps");
+    assert!(
+        (p1 - p0).norm() < 1e-12 * p_scale,
+        "momentum {p0:?} -> {p1:?} (scale {p_scale:e})"
+    );
+    assert!(
+        (l1 - l0).norm() < 1e-12 * l_scale,
+        "angular momentum {l0:?} -> {l1:?} (scale {l_scale:e})"
+    );
 }
 
 #[test]

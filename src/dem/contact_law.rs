@@ -354,8 +354,9 @@ pub fn contact_force(
 
 /// [`contact_force`], with its energy split only when `ENERGY` (else
 /// [`ContactEnergy::default`]): the force and the history are the same either way, to the
-/// bit, since nothing of the split feeds back into them.
-#[inline]
+/// bit, since nothing of the split feeds back into them. Inlined into every caller's contact
+/// loop: called, it passed and returned its operands through memory.
+#[inline(always)]
 pub fn contact_force_with<const ENERGY: bool>(
     pair: &MaterialPair,
     g: &ContactGeometry,

@@ -1,5 +1,6 @@
-//! Broad phase: a uniform cell list builds a full Verlet neighbour list (every pair closer than
-//! r_i + r_j + skin, stored from both sides, each side's neighbours in increasing index). The
+//! Broad phase: a uniform cell list builds a Verlet neighbour list (every pair closer than
+//! r_i + r_j + skin, each row's neighbours in increasing index): a full list stores each pair
+//! in both spheres' rows, a half list only in the lower one's. The
 //! list is rebuilt only when some sphere has moved more than half the skin since the last build,
 //! so between builds no contact can be missed. The tangential history of each contact lives in
 //! the list's slot for that pair and is carried over to the new list at a rebuild.
@@ -22,7 +23,7 @@ pub struct Part<'a> {
     pub entries: &'a [Range<usize>],
 }
 
-/// Full neighbour list in compressed rows: the neighbours of sphere `i` are
+/// Neighbour list in compressed rows: the neighbours of sphere `i` are
 /// `index[offsets[i]..offsets[i + 1]]`, each slot with a contact history of type `H`
 /// (a tangential spring for spheres; several for plates).
 #[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
@@ -89,6 +90,11 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
         same_body: impl Fn(usize, usize) -> bool + Sync,
     ) {
         self.rebuild_rows(x, r, same_body, None);
+    }
+
+    /// [`Self::rebuild`] as a half list: each pair only in the row of its lower index.
+    pub fn rebuild_half(&mut self, x: &[Vector3], r: &[Real]) {
+        self.rebuild_rows(x, r, |i, j| j < i, None);
     }
 
     /// [`Self::rebuild`] for part of the entries: only the rows of `part.rows` are built (the

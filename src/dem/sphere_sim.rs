@@ -4,8 +4,8 @@
 use super::counters::{Stage, StageSeconds};
 use super::neighbours::NeighbourList;
 use super::spheres::{
-    BadState, ForceOptions, ForceStats, SphereInteractions, SphereSet, compute_forces, half_kick,
-    kick_drift, walls_within_reach,
+    BadState, ForceStats, SphereInteractions, SphereSet, compute_forces, half_kick, kick_drift,
+    walls_within_reach,
 };
 use super::walls::MAX_WALLS;
 use crate::math::{Real, Vector3};
@@ -110,10 +110,13 @@ pub struct SphereSim {
     pub spheres: SphereSet,
     /// Contact materials, walls and gravity.
     pub interactions: SphereInteractions,
-    /// Broad phase and sphere-sphere history.
+    /// Broad phase (a half list) and sphere-sphere history.
     pub list: NeighbourList,
-    /// Sphere-wall history.
-    pub wall_history: Vec<[Vector3; MAX_WALLS]>,
+    /// Per slot of `list`: its pair is in contact (see [`compute_forces`]).
+    touching: Vec<bool>,
+    /// Sphere-wall history: `wall_history[k][i]` of sphere i against wall k (a column per
+    /// wall, so that a floor that every sphere touches is one contiguous stream).
+    pub wall_history: Vec<Vec<Vector3>>,
     /// Walls within reach of each sphere until the next neighbour build.
     pub near_walls: Vec<u8>,
     /// Time step, s.
@@ -146,11 +149,13 @@ impl SphereSim {
     ) -> SphereSim {
         assert!(interactions.walls.len() <= MAX_WALLS);
         let n = spheres.len();
+        let walls = interactions.walls.len();
         let mut sim = SphereSim {
             spheres,
             interactions,
             list: NeighbourList::new(skin),
-            wall_history: vec![[Vector3::zeros(); MAX_WALLS]; n],
+            touching: Vec::new(),
+            wall_history: vec![vec![Vector3::zeros(); n]; walls],
             near_walls: Vec::new(),
             dt,
             time: 0.0,
@@ -162,21 +167,33 @@ impl SphereSim {
             half_step: false,
         };
         sim.rebuild();
-        sim.stats = compute_forces(
-            &mut sim.spheres,
-            &mut sim.list,
-            &mut sim.wall_history,
-            &sim.near_walls,
-            &sim.interactions,
-            0.0,
-            ForceOptions::default(),
-        );
+        sim.stats = sim.forces(0.0);
         sim
+    }
+
+    fn forces(&mut self, dt: Real) -> ForceStats {
+        compute_forces(
+            &mut self.spheres,
+            &mut self.list,
+            &mut self.touching,
+            &mut self.wall_history,
+            &self.near_walls,
+            &self.interactions,
+            dt,
+            self.energy_audit,
+        )
     }
 
     fn rebuild(&mut self) {
         self.list
-            .rebuild(&self.spheres.x, &self.spheres.radius, |_, _| false);
+            .rebuild_half(&self.spheres.x, &self.spheres.radius);
+        // The pairs carried over with a history are the ones that may be in contact.
+        self.touching = self
+            .list
+            .history
+            .iter()
+            .map(|h| *h != Vector3::zeros())
+            .collect();
         self.near_walls =
             walls_within_reach(&self.spheres, &self.interactions.walls, self.list.skin);
     }
@@ -210,20 +227,7 @@ impl SphereSim {
         if far {
             seconds.time(Stage::BroadPhase, || self.rebuild());
         }
-        self.stats = seconds.time(Stage::Forces, || {
-            compute_forces(
-                &mut self.spheres,
-                &mut self.list,
-                &mut self.wall_history,
-                &self.near_walls,
-                &self.interactions,
-                dt,
-                ForceOptions {
-                    without_energy: !self.energy_audit,
-                    ..ForceOptions::default()
-                },
-            )
-        });
+        self.stats = seconds.time(Stage::Forces, || self.forces(dt));
         let result = seconds.time(Stage::Checks, || self.check(BadState::default()));
         self.seconds = seconds;
         result

@@ -1,11 +1,13 @@
 //! Free spheres: the store (struct of arrays), the force stage (sphere-sphere and sphere-wall
 //! contacts through the one contact law, plus gravity) and the velocity-Verlet integration.
 //!
-//! Forces are computed per sphere over its full neighbour list, each sphere writing only its
-//! own force, torque and history: no two threads ever add into the same sum, and every sum is
-//! taken in the same order whatever the thread count, so a run is bit-identical on 1 or N
-//! threads. Each pair is evaluated from both sides; the expressions are antisymmetric
-//! operation by operation, so the two sides give exactly opposite forces.
+//! The force stage walks a half neighbour list (each pair once, in its lower sphere's row):
+//! in parallel, each sphere sums gravity, its contacts with higher spheres and its walls,
+//! writing only its own force, torque and histories, and keeps each contact's reaction on the
+//! higher sphere; the reactions are then added in one pass in a fixed order (by lower sphere,
+//! then higher). Every sum is taken in the same order whatever the thread count, so a run is
+//! bit-identical on 1 or N threads. The law is antisymmetric operation by operation, so the
+//! reaction is what the higher sphere's own evaluation of the pair would give, bit for bit.
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -119,52 +121,9 @@ pub struct SphereInteractions {
     pub gravity: Vector3,
 }
 
-/// Optional parts of a force stage.
-#[derive(Clone, Copy, Default)]
-pub struct ForceOptions<'a> {
-    /// Spheres of sleeping bodies to skip, and the woken flags.
-    pub sleeping: Option<&'a SleepMask>,
-    /// Contact counts between rigid clumps.
-    pub shares: Option<ContactShares<'a>>,
-    /// The spheres to compute (sorted, disjoint ranges: the active clumps'); all if `None`.
-    /// The others are left as they were, as inactive ones are.
-    pub ranges: Option<&'a [Range<usize>]>,
-    /// Leave out the contacts' energy split ([`ForceStats::energy`] stays zero; the forces
-    /// are the same to the bit): for a system whose energy nobody audits.
-    pub without_energy: bool,
-}
-
 /// How many sphere contacts one rigid clump shares with another, and how many of its spheres
 /// touch each wall: per clump, its touching neighbours `(clump, count)` and its wall counts.
 pub type ClumpContacts = (Vec<(u32, u16)>, [u16; MAX_WALLS]);
-
-/// How many contacts two rigid clumps share and how many spheres of a clump touch each wall:
-/// each of the N contacts damps with m*/N (see [`mass_share`]). Only the entries
-/// of the clumps computed in the step are read.
-#[derive(Clone, Copy, Debug)]
-pub struct ContactShares<'a> {
-    /// Owning clump of each sphere.
-    pub sphere_body: &'a [u32],
-    /// Per clump: its contacts.
-    pub per_body: &'a [ClumpContacts],
-}
-
-impl ContactShares<'_> {
-    /// Contacts between the clumps of spheres `i` and `j` (at least 1).
-    pub fn pair(&self, i: usize, j: usize) -> u16 {
-        let b = self.sphere_body[j];
-        self.per_body[self.sphere_body[i] as usize]
-            .0
-            .iter()
-            .find(|p| p.0 == b)
-            .map_or(1, |p| p.1.max(1))
-    }
-
-    /// Spheres of sphere `i`'s clump touching wall `k` (at least 1).
-    pub fn wall(&self, i: usize, k: usize) -> u16 {
-        self.per_body[self.sphere_body[i] as usize].1[k].max(1)
-    }
-}
 
 /// Counts sphere `i`'s contact with sphere `j` in `stats` from `i`'s side: a sleeping `j` is
 /// woken (through `sleeping`) and, only this side being evaluated, the contact counts once
@@ -224,8 +183,8 @@ pub struct ForceStats {
     pub wall_contacts: usize,
     /// Largest overlap of any contact, m.
     pub max_overlap_m: Real,
-    /// The contacts' energy split, each contact counted once (a pair of moving spheres half
-    /// from each side).
+    /// The contacts' energy split, each contact counted once (from a full list, a pair of
+    /// moving spheres half from each side).
     pub energy: ContactEnergy,
 }
 
@@ -288,10 +247,23 @@ pub struct SphereView<'a> {
     pub mass: &'a [Real],
 }
 
-/// The contact of touching spheres `a` and `b` on `a` (`d` = a.x - b.x, `dist2` = |d|^2 <
+/// A sphere-sphere contact, from [`sphere_pair_force`].
+#[derive(Clone, Copy, Debug)]
+pub struct PairContact {
+    /// The contact force on `a` (on `b` it is the opposite) and its energy split.
+    pub contact: ContactForce,
+    /// Its torque on `a` about a's centre.
+    pub torque_a: Vector3,
+    /// The opposite force's torque on `b` about b's centre.
+    pub torque_b: Vector3,
+    /// The overlap, m.
+    pub overlap: Real,
+}
+
+/// The contact of touching spheres `a` and `b` (`d` = a.x - b.x, `dist2` = |d|^2 <
 /// (r_a + r_b)^2), the pair's effective mass shared among `contacts` (see [`mass_share`]):
-/// the contact force (with its energy split when `ENERGY`), its torque on `a` about a's
-/// centre, and the overlap.
+/// the contact force on `a` (with its energy split when `ENERGY`), the torques on both, and
+/// the overlap.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn sphere_pair_force<const ENERGY: bool>(
@@ -303,7 +275,7 @@ pub fn sphere_pair_force<const ENERGY: bool>(
     contacts: usize,
     history: &mut Vector3,
     dt: Real,
-) -> (ContactForce, Vector3, Real) {
+) -> PairContact {
     let reach = a.r + b.r;
     let dist = dist2.sqrt();
     let normal = d / dist;
@@ -317,9 +289,14 @@ pub fn sphere_pair_force<const ENERGY: bool>(
         r_star: a.r * b.r / reach,
         m_star: mass_share(pair_mass(a.m, b.m), contacts),
     };
-    let c = contact_force_with::<ENERGY>(law, &g, v_rel, history, dt);
-    let torque = (-normal * li).cross(&c.force);
-    (c, torque, overlap)
+    let contact = contact_force_with::<ENERGY>(law, &g, v_rel, history, dt);
+    PairContact {
+        contact,
+        torque_a: (-normal * li).cross(&contact.force),
+        // (normal lj) x (-force), written so that it is b's own evaluation bit for bit.
+        torque_b: (-normal * lj).cross(&contact.force),
+        overlap,
+    }
 }
 
 /// The contact of sphere `a` with a wall of normal `normal` at `dist` < r_a from its centre,
@@ -349,25 +326,38 @@ pub fn sphere_wall_force<const ENERGY: bool>(
     (c, torque, overlap)
 }
 
-/// Computes every sphere's force and torque, updating the tangential histories.
-/// `near_walls[i]` has bit k set when wall k may touch sphere i before the next neighbour
-/// build; other walls are skipped. With `options.sleeping`, spheres marked inactive (of
-/// sleeping bodies) are skipped (their force and torque are left as they were), and an active sphere touching an inactive one
-/// marks it in `sleeping.woken`. With `options.shares` (spheres of rigid clumps), the
-/// effective mass of each contact is divided among the contacts its two bodies share.
+/// A contact's force and torque on the higher sphere of its pair, added after the parallel
+/// pass.
+#[derive(Clone, Copy, Debug)]
+struct Reaction {
+    sphere: u32,
+    force: Vector3,
+    torque: Vector3,
+}
+
+/// Computes every sphere's force and torque over the half neighbour list `list` (see
+/// [`NeighbourList::rebuild_half`]), updating the tangential histories. `touching[slot]` is
+/// set while the pair of a slot is in contact (a slot not set has a zero history, so a pair
+/// out of contact reads one byte, not its history). `near_walls[i]` has bit k set when wall k
+/// may touch sphere i before the next neighbour build; other walls are skipped;
+/// `wall_history[k][i]` is sphere i's tangential history against wall k. With
+/// `energy`, the contacts' energy split is summed in [`ForceStats::energy`] (the forces are
+/// the same to the bit without it).
+#[allow(clippy::too_many_arguments)]
 pub fn compute_forces(
     s: &mut SphereSet,
     list: &mut NeighbourList,
-    wall_history: &mut [[Vector3; MAX_WALLS]],
+    touching: &mut [bool],
+    wall_history: &mut [Vec<Vector3>],
     near_walls: &[u8],
     inter: &SphereInteractions,
     dt: Real,
-    options: ForceOptions<'_>,
+    energy: bool,
 ) -> ForceStats {
-    if options.without_energy {
-        forces_of::<false>(s, list, wall_history, near_walls, inter, dt, options)
+    if energy {
+        forces_of::<true>(s, list, touching, wall_history, near_walls, inter, dt)
     } else {
-        forces_of::<true>(s, list, wall_history, near_walls, inter, dt, options)
+        forces_of::<false>(s, list, touching, wall_history, near_walls, inter, dt)
     }
 }
 
@@ -375,91 +365,95 @@ pub fn compute_forces(
 fn forces_of<const ENERGY: bool>(
     s: &mut SphereSet,
     list: &mut NeighbourList,
-    wall_history: &mut [[Vector3; MAX_WALLS]],
+    touching: &mut [bool],
+    wall_history: &mut [Vec<Vector3>],
     near_walls: &[u8],
     inter: &SphereInteractions,
     dt: Real,
-    options: ForceOptions<'_>,
 ) -> ForceStats {
-    let sleeping = options.sleeping;
-    let shares = options.shares;
     let n = s.len();
-    let (x, v, w, radius, mass) = (&s.x, &s.v, &s.w, &s.radius, &s.mass);
-    let s_in = SphereView {
+    let (x, radius) = (&s.x, &s.radius);
+    let view = SphereView {
         x,
-        v,
-        w,
+        v: &s.v,
+        w: &s.w,
         radius,
-        mass,
+        mass: &s.mass,
     };
     let offsets = &list.offsets;
     let index = &list.index;
-    // The spheres computed, in chunks, and their mutable outputs as disjoint slices.
-    let chunks: Vec<Range<usize>> = match options.ranges {
-        Some(ranges) => ranges.to_vec(),
-        None => (0..n)
-            .step_by(CHUNK)
-            .map(|i0| i0..(i0 + CHUNK).min(n))
-            .collect(),
-    };
-    let slots = chunks.iter().map(|r| offsets[r.start]..offsets[r.end]);
+    // The spheres in chunks, and their mutable outputs as disjoint slices.
+    let chunks: Vec<Range<usize>> = (0..n)
+        .step_by(CHUNK)
+        .map(|i0| i0..(i0 + CHUNK).min(n))
+        .collect();
+    let slots = || chunks.iter().map(|r| offsets[r.start]..offsets[r.end]);
+    // Per chunk, its part of each wall's histories.
+    let mut wall_parts: Vec<Vec<&mut [Vector3]>> = chunks.iter().map(|_| Vec::new()).collect();
+    for per_wall in wall_history.iter_mut() {
+        for (part, slice) in wall_parts
+            .iter_mut()
+            .zip(disjoint_mut(per_wall, chunks.iter().cloned()))
+        {
+            part.push(slice);
+        }
+    }
     let tasks: Vec<_> = chunks
         .iter()
         .map(|r| r.start)
         .zip(disjoint_mut(&mut s.f, chunks.iter().cloned()))
         .zip(disjoint_mut(&mut s.t, chunks.iter().cloned()))
-        .zip(disjoint_mut(&mut list.history, slots))
-        .zip(disjoint_mut(wall_history, chunks.iter().cloned()))
-        .map(|((((i0, f), t), h), wh)| (i0, f, t, h, wh))
+        .zip(disjoint_mut(&mut list.history, slots()))
+        .zip(disjoint_mut(touching, slots()))
+        .zip(wall_parts)
+        .map(|(((((i0, f), t), h), on), wh)| (i0, f, t, h, on, wh))
         .collect();
-    tasks
+    let done: Vec<(ForceStats, Vec<Reaction>)> = tasks
         .into_par_iter()
         .with_min_len(8)
-        .map(|(i0, f, t, h, wh)| {
+        .map(|(i0, f, t, h, on, mut wh)| {
             let mut stats = ForceStats::default();
-            let h_base = offsets[i0];
+            let mut reactions = Vec::new();
+            let base = offsets[i0];
             for k in 0..f.len() {
                 let i = i0 + k;
-                if let Some(mask) = sleeping
-                    && !mask.active[i]
-                {
-                    // Left as it was: nothing reads an inactive sphere's force.
-                    continue;
-                }
-                let (xi, ri, mi) = (x[i], radius[i], mass[i]);
-                let mut fi = inter.gravity * mi;
+                let a = SphereState::of(view, i);
+                let mut fi = inter.gravity * a.m;
                 let mut ti = Vector3::zeros();
-                let (o0, o1) = (offsets[i], offsets[i + 1]);
-                let rows = index[o0..o1]
-                    .iter()
-                    .zip(h[o0 - h_base..o1 - h_base].iter_mut());
-                for (&j, history) in rows {
-                    let j = j as usize;
-                    let d = xi - x[j];
+                for slot in offsets[i] - base..offsets[i + 1] - base {
+                    let j = index[base + slot] as usize;
+                    let d = a.x - x[j];
                     let dist2 = d.norm_squared();
-                    let reach = ri + radius[j];
+                    let reach = a.r + radius[j];
                     if dist2 >= reach * reach {
-                        // Reset a broken contact's history (read first: most slots are
-                        // never in contact, and writing them would double the traffic).
-                        if *history != Vector3::zeros() {
-                            *history = Vector3::zeros();
+                        // A broken contact's history is reset.
+                        if on[slot] {
+                            on[slot] = false;
+                            h[slot] = Vector3::zeros();
                         }
                         continue;
                     }
-                    let (c, torque, overlap) = sphere_pair_force::<ENERGY>(
+                    on[slot] = true;
+                    let c = sphere_pair_force::<ENERGY>(
                         &inter.sphere_sphere,
-                        &SphereState::of(s_in, i),
-                        &SphereState::of(s_in, j),
+                        &a,
+                        &SphereState::of(view, j),
                         d,
                         dist2,
-                        shares.map_or(1, |c| c.pair(i, j).into()),
-                        history,
+                        1,
+                        &mut h[slot],
                         dt,
                     );
-                    stats.max_overlap_m = stats.max_overlap_m.max(overlap);
-                    fi += c.force;
-                    ti += torque;
-                    tally_pair(&mut stats, sleeping, i, j, &c.energy);
+                    stats.max_overlap_m = stats.max_overlap_m.max(c.overlap);
+                    stats.sphere_contacts += 1;
+                    stats.energy.add(&c.contact.energy, 1.0);
+                    fi += c.contact.force;
+                    ti += c.torque_a;
+                    reactions.push(Reaction {
+                        sphere: j as u32,
+                        force: -c.contact.force,
+                        torque: c.torque_b,
+                    });
                 }
                 // Only the walls within reach: the set bits of the mask.
                 let mut mask = near_walls[i];
@@ -467,9 +461,9 @@ fn forces_of<const ENERGY: bool>(
                     let k_wall = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
                     let wall = &inter.walls[k_wall];
-                    let history = &mut wh[k][k_wall];
-                    let dist = wall.distance(&xi);
-                    if dist >= ri {
+                    let history = &mut wh[k_wall][k];
+                    let dist = wall.distance(&a.x);
+                    if dist >= a.r {
                         if *history != Vector3::zeros() {
                             *history = Vector3::zeros();
                         }
@@ -477,10 +471,10 @@ fn forces_of<const ENERGY: bool>(
                     }
                     let (c, torque, overlap) = sphere_wall_force::<ENERGY>(
                         &inter.sphere_wall,
-                        &SphereState::of(s_in, i),
+                        &a,
                         wall.normal,
                         dist,
-                        shares.map_or(1, |c| c.wall(i, k_wall).into()),
+                        1,
                         history,
                         dt,
                     );
@@ -493,12 +487,20 @@ fn forces_of<const ENERGY: bool>(
                 f[k] = fi;
                 t[k] = ti;
             }
-            stats
+            (stats, reactions)
         })
-        // Collected and summed in order, so that the energy sums do not depend on threads.
-        .collect::<Vec<_>>()
-        .into_iter()
-        .fold(ForceStats::default(), ForceStats::merged)
+        .collect();
+    // The reactions, and the stats, added in chunk order: the same sums on any thread count.
+    let mut stats = ForceStats::default();
+    for (chunk_stats, reactions) in done {
+        stats = ForceStats::merged(stats, chunk_stats);
+        for r in reactions {
+            let j = r.sphere as usize;
+            s.f[j] += r.force;
+            s.t[j] += r.torque;
+        }
+    }
+    stats
 }
 
 /// The kick-drift pass of a leapfrog step: v += c dt a, w += c dt alpha (c = 1/2 on a first

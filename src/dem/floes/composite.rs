@@ -561,7 +561,7 @@ impl CompositeContacts {
                             continue;
                         };
                         let j = index[slot] as usize;
-                        let (c, torque, overlap) = sphere_pair_force::<true>(
+                        let c = sphere_pair_force::<true>(
                             &inter.sphere_sphere,
                             &si,
                             &SphereState::of(view, j),
@@ -571,10 +571,10 @@ impl CompositeContacts {
                             history,
                             dt,
                         );
-                        stats.max_overlap_m = stats.max_overlap_m.max(overlap);
-                        fi += c.force;
-                        ti += torque;
-                        tally_pair(&mut stats, mask, i, j, &c.energy);
+                        stats.max_overlap_m = stats.max_overlap_m.max(c.overlap);
+                        fi += c.contact.force;
+                        ti += c.torque_a;
+                        tally_pair(&mut stats, mask, i, j, &c.contact.energy);
                     }
                     let mut bits = near_walls[i];
                     while bits != 0 {
