@@ -417,14 +417,15 @@ fn forces_of<const ENERGY: bool>(
             let base = offsets[i0];
             for k in 0..f.len() {
                 let i = i0 + k;
-                let a = SphereState::of(view, i);
-                let mut fi = inter.gravity * a.m;
+                // Its velocities are read only for a contact: most slots are not one.
+                let (xi, ri) = (x[i], radius[i]);
+                let mut fi = inter.gravity * view.mass[i];
                 let mut ti = Vector3::zeros();
                 for slot in offsets[i] - base..offsets[i + 1] - base {
                     let j = index[base + slot] as usize;
-                    let d = a.x - x[j];
+                    let d = xi - x[j];
                     let dist2 = d.norm_squared();
-                    let reach = a.r + radius[j];
+                    let reach = ri + radius[j];
                     if dist2 >= reach * reach {
                         // A broken contact's history is reset.
                         if on[slot] {
@@ -436,7 +437,7 @@ fn forces_of<const ENERGY: bool>(
                     on[slot] = true;
                     let c = sphere_pair_force::<ENERGY>(
                         &inter.sphere_sphere,
-                        &a,
+                        &SphereState::of(view, i),
                         &SphereState::of(view, j),
                         d,
                         dist2,
@@ -462,8 +463,8 @@ fn forces_of<const ENERGY: bool>(
                     mask &= mask - 1;
                     let wall = &inter.walls[k_wall];
                     let history = &mut wh[k_wall][k];
-                    let dist = wall.distance(&a.x);
-                    if dist >= a.r {
+                    let dist = wall.distance(&xi);
+                    if dist >= ri {
                         if *history != Vector3::zeros() {
                             *history = Vector3::zeros();
                         }
@@ -471,7 +472,7 @@ fn forces_of<const ENERGY: bool>(
                     }
                     let (c, torque, overlap) = sphere_wall_force::<ENERGY>(
                         &inter.sphere_wall,
-                        &a,
+                        &SphereState::of(view, i),
                         wall.normal,
                         dist,
                         1,
