@@ -386,6 +386,29 @@ mod tests {
     }
 
     #[test]
+    fn a_half_list_holds_each_pair_of_the_full_list_once_in_its_lower_row() {
+        let (x, r) = patch();
+        let mut full = NeighbourList::<Vector3>::new(0.002);
+        full.rebuild(&x, &r, |_, _| false);
+        let mut half = NeighbourList::<Vector3>::new(0.002);
+        half.rebuild_half(&x, &r);
+        for i in 0..x.len() {
+            let upper: Vec<u32> = row(&full, i)
+                .iter()
+                .copied()
+                .filter(|&j| j as usize > i)
+                .collect();
+            assert_eq!(row(&half, i), upper.as_slice(), "row {i}");
+        }
+        assert_eq!(2 * half.index.len(), full.index.len());
+        // A rebuild keeps a pair's history in its slot.
+        let slot = half.offsets[450];
+        half.history[slot] = Vector3::new(1.0, 2.0, 3.0);
+        half.rebuild_half(&x, &r);
+        assert_eq!(half.history[half.offsets[450]], Vector3::new(1.0, 2.0, 3.0));
+    }
+
+    #[test]
     fn replaced_rows_are_the_built_ones_and_the_others_keep_their_histories() {
         let (x, r) = patch();
         let mut full = NeighbourList::<Vector3>::new(0.002);
