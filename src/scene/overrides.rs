@@ -3,9 +3,10 @@
 //! (types, ranges, unknown keys, the rules across keys) for the changed scene too.
 
 /// Sets the dotted `key` of the TOML document `source` to `value` (creating tables on the
-/// way), and returns the new document.
+/// way), and returns the new document. The rest of the text is left as it was written, so that
+/// an error in the changed scene names the line of the user's own file.
 pub fn set_key(source: &str, key: &str, value: toml::Value) -> Result<String, String> {
-    let mut doc: toml::Table = source
+    let mut doc: toml_edit::DocumentMut = source
         .parse()
         .map_err(|e| format!("the scene is not valid TOML: {e}"))?;
     let mut parts: Vec<&str> = key.split('.').collect();
@@ -13,17 +14,40 @@ pub fn set_key(source: &str, key: &str, value: toml::Value) -> Result<String, St
     if last.is_empty() || parts.iter().any(|p| p.is_empty()) {
         return Err(format!("`{key}` is not a dotted key"));
     }
-    let mut table = &mut doc;
+    let mut table: &mut dyn toml_edit::TableLike = doc.as_table_mut();
     for part in parts {
-        let entry = table
-            .entry(part.to_owned())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        table = entry
-            .as_table_mut()
+        table = table
+            .entry(part)
+            .or_insert_with(toml_edit::table)
+            .as_table_like_mut()
             .ok_or_else(|| format!("`{part}` in `{key}` is not a table in the scene"))?;
     }
-    table.insert(last.to_owned(), value);
-    toml::to_string(&doc).map_err(|e| format!("writing the scene: {e}"))
+    let value = edit_value(&value)?;
+    match table.get_mut(last) {
+        // Where the key was, keeping its comment.
+        Some(toml_edit::Item::Value(old)) => {
+            let decor = old.decor().clone();
+            *old = value;
+            *old.decor_mut() = decor;
+        }
+        _ => {
+            table.insert(last, toml_edit::Item::Value(value));
+        }
+    }
+    Ok(doc.to_string())
+}
+
+/// `value` as an editable TOML value (a table as an inline one).
+fn edit_value(value: &toml::Value) -> Result<toml_edit::Value, String> {
+    let mut wrapper = toml::Table::new();
+    wrapper.insert("v".to_owned(), value.clone());
+    let text = toml::to_string(&wrapper).map_err(|e| format!("writing the value: {e}"))?;
+    let mut doc: toml_edit::DocumentMut = text
+        .parse()
+        .map_err(|e| format!("reading the value back: {e}"))?;
+    doc.remove("v")
+        .and_then(|item| item.into_value().ok())
+        .ok_or_else(|| "the value is not a TOML value".to_owned())
 }
 
 /// Splits `KEY=VALUE` and reads VALUE as a TOML value (`9e9`, `true`, `[1.0, 2.0]`,
@@ -71,6 +95,23 @@ mod tests {
         assert_eq!(t["ice"]["field"]["length_m"].as_float(), Some(9.0));
         assert!(set_key(text, "time.dt_safety_factor.x", toml::Value::Float(1.0)).is_err());
         assert!(set_key(text, "time..x", toml::Value::Float(1.0)).is_err());
+    }
+
+    #[test]
+    fn the_rest_of_the_scene_keeps_its_lines_and_comments() {
+        let text = "# my scene\n[time]\ndt_safety_factor = 0.2   # the paper's\n\n[ice]\nthickness_m = 0.02\n";
+        let out = set_key(text, "time.dt_safety_factor", toml::Value::Float(0.1)).unwrap();
+        assert_eq!(
+            out,
+            "# my scene\n[time]\ndt_safety_factor = 0.1   # the paper's\n\n[ice]\nthickness_m = 0.02\n"
+        );
+        // A table value goes in inline; a new key is added to its table.
+        let mut model = toml::Table::new();
+        model.insert("type".into(), toml::Value::String("linear".into()));
+        let out = set_key(text, "ice.stiffness", toml::Value::Table(model)).unwrap();
+        let t: toml::Table = out.parse().unwrap();
+        assert_eq!(t["ice"]["stiffness"]["type"].as_str(), Some("linear"));
+        assert!(out.starts_with("# my scene\n[time]\ndt_safety_factor = 0.2"));
     }
 
     #[test]
