@@ -5,7 +5,8 @@
 //! - many elastic, frictionless collisions in a closed box keep the kinetic energy to 1 %;
 //! - the normal force is never attractive;
 //! - free spheres colliding with friction and damping keep their momentum and angular
-//!   momentum to rounding (each pair is evaluated once, its reaction added to the other).
+//!   momentum to rounding (each pair is evaluated once, its reaction added to the other);
+//! - a contact that breaks leaves no tangential spring behind.
 
 use packice::dem::contact_law::{
     ContactGeometry, DampingRule, Elastic, MaterialPair, StiffnessModel, contact_force,
@@ -288,6 +289,47 @@ fn colliding_spheres_keep_momentum_and_angular_momentum() {
     assert!(
         (l1 - l0).norm() < 1e-12 * l_scale,
         "angular momentum {l0:?} -> {l1:?} (scale {l_scale:e})"
+    );
+}
+
+#[test]
+fn a_contact_that_breaks_leaves_no_tangential_history() {
+    // Two spheres touching, sliding past each other as they separate: the spring stretches
+    // while they touch and is cleared in the step they part (a pair's one slot, in the
+    // lower sphere's row). Elastic (e = 1), so that the normal force, and with it the
+    // Coulomb cap on the spring, lasts until they part.
+    let mut s = SphereSet::default();
+    s.push(Vector3::zeros(), Vector3::zeros(), Vector3::zeros(), R, RHO);
+    s.push(
+        Vector3::new(2.0 * R - 1e-5, 0.0, 0.0),
+        Vector3::new(0.05, 0.2, 0.0),
+        Vector3::zeros(),
+        R,
+        RHO,
+    );
+    let p = pair(StiffnessModel::HertzMindlin, 1.0, 0.3);
+    let dt = 0.05 * rayleigh_time(R, RHO, ICE.youngs_modulus_pa, ICE.poisson_ratio);
+    let mut sim = sim(s, p, vec![], dt);
+    let (mut stretched, mut parted) = (false, false);
+    for _ in 0..100_000 {
+        sim.step().unwrap();
+        let slot = sim.list.offsets[0];
+        assert_eq!(
+            sim.list.index[slot], 1,
+            "the pair is listed in sphere 0's row"
+        );
+        let history = sim.list.history[slot];
+        if (sim.spheres.x[1] - sim.spheres.x[0]).norm() < 2.0 * R {
+            stretched |= history != Vector3::zeros();
+        } else {
+            assert_eq!(history, Vector3::zeros(), "the spring outlived the contact");
+            parted = true;
+            break;
+        }
+    }
+    assert!(
+        stretched && parted,
+        "stretched {stretched}, parted {parted}"
     );
 }
 

@@ -136,7 +136,7 @@ impl MeshCollider {
 /// force and torque on each sphere in contact. With `clumps` (the owning body of each
 /// sphere, and each body's first sphere), the effective mass of each contact is shared among
 /// the body's spheres touching the mesh, as for contacts between clumps (see
-/// [`super::spheres::ContactShares`]).
+/// [`super::contact_law::mass_share`]).
 pub fn add_mesh_forces(
     s: &SphereSet,
     history: &mut [Vector3],

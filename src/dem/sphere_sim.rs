@@ -112,7 +112,9 @@ pub struct SphereSim {
     pub interactions: SphereInteractions,
     /// Broad phase (a half list) and sphere-sphere history.
     pub list: NeighbourList,
-    /// Per slot of `list`: its pair is in contact (see [`compute_forces`]).
+    /// Per slot of `list`: set when its pair touched since the last build, and always set
+    /// where the slot's history is not zero (so a slot not set needs no reset; see
+    /// [`compute_forces`]).
     touching: Vec<bool>,
     /// Sphere-wall history: `wall_history[k][i]` of sphere i against wall k (a column per
     /// wall, so that a floor that every sphere touches is one contiguous stream).

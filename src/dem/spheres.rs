@@ -344,7 +344,7 @@ struct Reaction {
 /// `energy`, the contacts' energy split is summed in [`ForceStats::energy`] (the forces are
 /// the same to the bit without it).
 #[allow(clippy::too_many_arguments)]
-pub fn compute_forces(
+pub(crate) fn compute_forces(
     s: &mut SphereSet,
     list: &mut NeighbourList,
     touching: &mut [bool],

@@ -14,27 +14,53 @@ pub fn set_key(source: &str, key: &str, value: toml::Value) -> Result<String, St
     if last.is_empty() || parts.iter().any(|p| p.is_empty()) {
         return Err(format!("`{key}` is not a dotted key"));
     }
-    let mut table: &mut dyn toml_edit::TableLike = doc.as_table_mut();
-    for part in parts {
-        table = table
-            .entry(part)
-            .or_insert_with(toml_edit::table)
-            .as_table_like_mut()
-            .ok_or_else(|| format!("`{part}` in `{key}` is not a table in the scene"))?;
+    let not_a_table = |part: &str| format!("`{part}` in `{key}` is not a table in the scene");
+    let mut item = doc.as_item_mut();
+    for part in &parts {
+        // Within an inline table a new level is an inline table too (a standard one there
+        // would not be written).
+        let inline = item.is_inline_table();
+        let table = item.as_table_like_mut().ok_or_else(|| not_a_table(part))?;
+        if !table.contains_key(part) {
+            let level = if inline {
+                toml_edit::Item::Value(toml_edit::InlineTable::new().into())
+            } else {
+                toml_edit::table()
+            };
+            table.insert(part, level);
+        }
+        item = table.get_mut(part).ok_or_else(|| not_a_table(part))?;
     }
-    let value = edit_value(&value)?;
+    let table = item
+        .as_table_like_mut()
+        .ok_or_else(|| not_a_table(parts.last().copied().unwrap_or(key)))?;
+    let new = edit_value(&value)?;
     match table.get_mut(last) {
         // Where the key was, keeping its comment.
         Some(toml_edit::Item::Value(old)) => {
             let decor = old.decor().clone();
-            *old = value;
+            *old = new;
             *old.decor_mut() = decor;
         }
         _ => {
-            table.insert(last, toml_edit::Item::Value(value));
+            table.insert(last, toml_edit::Item::Value(new));
         }
     }
-    Ok(doc.to_string())
+    let text = doc.to_string();
+    // The scene as it will be read holds the value at the key.
+    let read: toml::Table = text
+        .parse()
+        .map_err(|e| format!("the changed scene is not valid TOML: {e}"))?;
+    let mut at = Some(&read);
+    for part in &parts {
+        at = at
+            .and_then(|t| t.get(*part))
+            .and_then(toml::Value::as_table);
+    }
+    match at.and_then(|t| t.get(last)) {
+        Some(got) if got.to_string() == value.to_string() => Ok(text),
+        _ => Err(format!("`{key}` could not be set in the scene")),
+    }
 }
 
 /// `value` as an editable TOML value (a table as an inline one).
@@ -112,6 +138,21 @@ mod tests {
         let t: toml::Table = out.parse().unwrap();
         assert_eq!(t["ice"]["stiffness"]["type"].as_str(), Some("linear"));
         assert!(out.starts_with("# my scene\n[time]\ndt_safety_factor = 0.2"));
+        // A new level inside an inline table.
+        let text = "[contact]\nmodel = { type = \"hertz_mindlin\" }\n";
+        let out = set_key(text, "contact.model.extra.depth", toml::Value::Integer(3)).unwrap();
+        let t: toml::Table = out.parse().unwrap();
+        assert_eq!(
+            t["contact"]["model"]["extra"]["depth"].as_integer(),
+            Some(3)
+        );
+        assert_eq!(
+            t["contact"]["model"]["type"].as_str(),
+            Some("hertz_mindlin")
+        );
+        // TOML 1.1, as the scene reader takes it: a trailing comma in an inline table.
+        let text = "[contact]\nmodel = { type = \"linear\", }\n";
+        assert!(set_key(text, "contact.model.type", toml::Value::String("x".into())).is_ok());
     }
 
     #[test]
