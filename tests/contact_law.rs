@@ -45,6 +45,16 @@ fn sim(spheres: SphereSet, pair: MaterialPair, walls: Vec<Wall>, dt: Real) -> Sp
     SphereSim::new(spheres, inter, 0.002, dt)
 }
 
+/// A reproducible stream of numbers in [-0.5, 0.5) from `seed` (a 64-bit LCG).
+fn uniform(mut seed: u64) -> impl FnMut() -> Real {
+    move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
+    }
+}
+
 /// Two spheres approaching head-on at +-v/2: returns (restitution, contact duration).
 fn head_on(pair: MaterialPair, v: Real, dt: Real) -> (Real, Real) {
     let mut s = SphereSet::default();
@@ -186,13 +196,7 @@ fn elastic_frictionless_collisions_in_a_box_keep_the_kinetic_energy() {
     // 6 x 6 x 6 spheres with random velocities in a closed box, e = 1, mu = 0: hundreds of
     // sphere-sphere and wall collisions; kinetic energy must stay within 1 %.
     let mut s = SphereSet::default();
-    let mut seed = 12345u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
-    };
+    let mut rnd = uniform(12345);
     let spacing = 3.0 * R;
     for i in 0..6 {
         for j in 0..6 {
@@ -232,13 +236,7 @@ fn colliding_spheres_keep_momentum_and_angular_momentum() {
     // momentum about the origin (orbital and spin) are constants of the motion, and the
     // leapfrog keeps them to rounding.
     let mut s = SphereSet::default();
-    let mut seed = 777u64;
-    let mut rnd = || {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (seed >> 11) as Real / (1u64 << 53) as Real - 0.5
-    };
+    let mut rnd = uniform(777);
     let spacing = 2.3 * R;
     for i in 0..5 {
         for j in 0..5 {
