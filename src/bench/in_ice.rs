@@ -4,8 +4,8 @@
 //! The state is the checkpoint the resistance run itself would write at that moment (the same
 //! [`SpeedRunner`], so the benchmark steps exactly what a run steps). It is made once by
 //! sailing the scene from its start to that point, and kept in a cache folder beside a JSON
-//! file that says what it is the state of (packice version, scene text, seed, speed, bow
-//! position); a cache entry that does not match is made again.
+//! file that says what it is the state of (packice version, the scene with every default
+//! filled in, seed, speed, bow position); a cache entry that does not match is made again.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -26,8 +26,9 @@ use crate::{Error, Result};
 pub struct StateKey {
     /// The packice that wrote it.
     pub packice_version: String,
-    /// The scene's TOML text.
-    pub scene_source: String,
+    /// The scene as TOML with every default filled in ([`crate::scene::LoadedScene::resolved`]),
+    /// so that a changed default or an override makes the state again.
+    pub scene_resolved: String,
     /// The field's seed.
     pub seed: u64,
     /// Ship speed, m/s.
@@ -109,11 +110,12 @@ pub struct StateOrigin {
 
 /// The state of `speed` with the bow `bow_in_ice_m` into the ice: from the cache in `dir`
 /// when it holds it, else made by sailing there (and cached). Returns the runner, ready to
-/// step, and where the state came from.
+/// step, and where the state came from. `resolved` is `scene` resolved
+/// ([`crate::scene::LoadedScene::resolved`]): the cache's key.
 #[allow(clippy::too_many_arguments)]
 pub fn state(
     scene: &Scene,
-    scene_source: &str,
+    resolved: &Scene,
     hull: &ShipHull,
     field: &IceField,
     prepared: &Prepared,
@@ -141,7 +143,9 @@ pub fn state(
     }
     let key = StateKey {
         packice_version: env!("CARGO_PKG_VERSION").to_owned(),
-        scene_source: scene_source.to_owned(),
+        scene_resolved: resolved
+            .to_toml("")
+            .map_err(|e| Error::Setup(format!("writing the scene as TOML: {e}")))?,
         seed: scene.seed,
         speed_mps: speed,
         bow_in_ice_m,

@@ -15,6 +15,13 @@ pub enum FloeModelArg {
     RoundedPlate,
 }
 
+/// A switch on the command line.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnOff {
+    On,
+    Off,
+}
+
 /// Arguments of `packice bench`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -40,10 +47,10 @@ pub struct Args {
         requires = "in_ice"
     )]
     for_s: f64,
-    /// Freeze the floes out of the hull's reach over the timed stretch (--in-ice;
-    /// `time.region_of_influence`); the state is the one made as the scene says.
-    #[arg(long, requires = "in_ice")]
-    region_of_influence: bool,
+    /// The region of influence (`time.region_of_influence`) for the whole speed, the state
+    /// included (--in-ice) [default: the scene's].
+    #[arg(long, value_enum, requires = "in_ice")]
+    region: Option<OnOff>,
     /// Folder of the cached states (--in-ice); not committed: a `paper-c60` state is tens of MB.
     #[arg(long, default_value = "bench-cache", requires = "in_ice")]
     cache: PathBuf,
@@ -170,7 +177,10 @@ pub fn run(args: Args) -> Result<()> {
 /// `packice bench --in-ice SCENE`.
 fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
     use packice::bench::in_ice;
-    let loaded = packice::scene::load(scene)?;
+    let mut loaded = packice::scene::load(scene)?;
+    if let Some(region) = args.region {
+        loaded.scene.time.region_of_influence = region == OnOff::On;
+    }
     let s = &loaded.scene;
     let ship = s
         .ship
@@ -196,9 +206,9 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
             args.bow_in_ice,
             args.cache.display()
         );
-        let (mut runner, origin) = in_ice::state(
+        let (runner, origin) = in_ice::state(
             s,
-            &loaded.source,
+            &loaded.resolved(&hull),
             &hull,
             &field,
             &prepared,
@@ -211,9 +221,6 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
         }
         if let Some(made) = origin.made_s {
             eprintln!("  made in {made:.0} s and cached");
-        }
-        if args.region_of_influence {
-            runner.enable_region();
         }
         Ok(in_ice::measure(
             runner,

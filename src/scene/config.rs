@@ -413,7 +413,7 @@ impl Default for Time {
             duration_s: None,
             fluid_interval_s: Positive::new(1e-3).expect("constant"),
             coasting: true,
-            region_of_influence: false,
+            region_of_influence: true,
         }
     }
 }
