@@ -146,10 +146,15 @@ fn a_region_that_freezes_floes_the_hull_reaches_is_counted() {
     sim.sleep_all();
     sail(&mut sim, (0.5 / DT) as usize, DRAG_PER_S, |_| {});
     assert!(sim.frozen_count() > 0, "no floe was frozen");
+    let counted = sim.activity.frozen_near_hull;
     assert!(
-        sim.activity.frozen_near_hull > 0,
+        counted > 0,
         "frozen floes within the hull's reach were not counted"
     );
+    // A restart keeps the count: it is the run's whole record, not the last stretch's.
+    let mut resumed = field(&centres, &v, box_hull(-1.35, 1.0), false);
+    resumed.restore_state(sim.save_state()).unwrap();
+    assert_eq!(resumed.activity.frozen_near_hull, counted);
 }
 
 #[test]

@@ -90,9 +90,8 @@ pub struct Activity {
     /// are brought to the current time and stepped on.
     pub coast_violations: usize,
     /// Frozen floes found within the hull's reach at its searches (summed over the
-    /// searches; the region's bound failed if it is not 0). Counted since the start or the
-    /// last restart (not in checkpoints).
-    #[serde(skip)]
+    /// searches; the region's bound failed if it is not 0), since the start (kept in
+    /// checkpoints).
     pub frozen_near_hull: usize,
     /// Sum over steps of the awake floes (the work done).
     pub awake_body_steps: u64,
