@@ -288,7 +288,6 @@ fn random_stage(spec: &FieldSpec, counts: &[usize], order: &[usize], seed: u64) 
     for (rank, &class) in order.iter().enumerate() {
         let c = &spec.classes[class];
         let inner_radius = 0.5 * c.length_m.min(c.width_m);
-        let outer_radius = 0.5 * c.length_m.hypot(c.width_m);
         // Clearances above the largest outer radius still to come are never looked at again.
         let cap = order[rank..]
             .iter()
@@ -305,41 +304,23 @@ fn random_stage(spec: &FieldSpec, counts: &[usize], order: &[usize], seed: u64) 
             let shape = OrientedRect::new(Point2::origin(), c.length_m, c.width_m, yaw);
             let region = centre_region(&spec.area, &shape);
             let id = floes.len();
-            let mut best: Option<(Real, Point2)> = None;
-            let mut placed = false;
-            let mut tries = 0;
-            while tries < TRIES_PER_FLOE && !candidates.is_empty() {
-                let k = rng.below(candidates.len());
-                let point = candidates[k];
-                let clearance = lattice.clearance(point);
-                // A floe centred at p contains the disc of its inner radius around p, so any
-                // other floe within inner radius + gap of p rules p out for this class.
-                if clearance < inner_radius + gap - CLEARANCE_TOLERANCE_M {
-                    candidates.swap_remove(k);
-                    continue;
-                }
-                tries += 1;
-                let p = lattice.point(point);
-                if !region_contains(&region, &p) {
-                    continue;
-                }
-                // ... and a floe whose outer radius fits is free without further test.
-                let depth = if clearance >= outer_radius + gap + CLEARANCE_TOLERANCE_M {
-                    0.0
-                } else {
-                    let rect = OrientedRect { centre: p, ..shape };
-                    let bound = best.map_or(Real::INFINITY, |b| b.0);
-                    overlap_depth(&rect, &floes, &grid, gap, bound, &mut neighbours)
-                };
-                if depth == 0.0 {
-                    placed = true;
-                    best = Some((0.0, p));
-                    break;
-                }
-                if best.is_none_or(|b| depth < b.0) {
-                    best = Some((depth, p));
-                }
+            let search = Room {
+                lattice: &lattice,
+                grid: &grid,
+                floes: &floes,
+                gap,
             }
+            .search(
+                &mut rng,
+                &mut candidates,
+                c,
+                &shape,
+                &region,
+                TRIES_PER_FLOE,
+                &mut neighbours,
+            );
+            let placed = search.free.is_some();
+            let mut best = search.free.map(|p| (0.0, p)).or(search.least_overlap);
             if !placed {
                 // No point is free for this floe: find the least overlapping of random points
                 // outside every floe, for the relaxation to push free.
@@ -434,7 +415,6 @@ pub(super) fn insert_floes(
     for &(id, class, yaw) in extra {
         let c = &spec.classes[class];
         let inner_radius = 0.5 * c.length_m.min(c.width_m);
-        let outer_radius = 0.5 * c.length_m.hypot(c.width_m);
         if class != current_class {
             current_class = class;
             let shrunk = Aabb2::new(
@@ -445,30 +425,22 @@ pub(super) fn insert_floes(
         }
         let shape = OrientedRect::new(Point2::origin(), c.length_m, c.width_m, yaw);
         let region = centre_region(&spec.area, &shape);
-        let mut found = None;
-        let mut tries = 0;
-        while tries < GAP_TRIES_PER_FLOE && !candidates.is_empty() {
-            let k = rng.below(candidates.len());
-            let point = candidates[k];
-            let clearance = lattice.clearance(point);
-            if clearance < inner_radius + gap - CLEARANCE_TOLERANCE_M {
-                candidates.swap_remove(k);
-                continue;
-            }
-            tries += 1;
-            let p = lattice.point(point);
-            if !region_contains(&region, &p) {
-                continue;
-            }
-            let free = clearance >= outer_radius + gap + CLEARANCE_TOLERANCE_M || {
-                let rect = OrientedRect { centre: p, ..shape };
-                overlap_depth(&rect, field, &grid, gap, Real::INFINITY, &mut neighbours) == 0.0
-            };
-            if free {
-                found = Some(p);
-                break;
-            }
+        let found = Room {
+            lattice: &lattice,
+            grid: &grid,
+            floes: field,
+            gap,
         }
+        .search(
+            &mut rng,
+            &mut candidates,
+            c,
+            &shape,
+            &region,
+            GAP_TRIES_PER_FLOE,
+            &mut neighbours,
+        )
+        .free;
         match found {
             Some(centre) => {
                 let rect = OrientedRect { centre, ..shape };
@@ -500,6 +472,87 @@ fn clamp_into(region: &Aabb2, p: Point2) -> Point2 {
         p.x.clamp(region.min.x, region.max.x.max(region.min.x)),
         p.y.clamp(region.min.y, region.max.y.max(region.min.y)),
     )
+}
+
+/// The placed floes, as the random search sees them.
+struct Room<'a> {
+    lattice: &'a Lattice,
+    grid: &'a Grid,
+    floes: &'a [GeneratedFloe],
+    /// Least clearance between floes, m.
+    gap: Real,
+}
+
+/// What a random search found for one floe.
+struct Search {
+    /// A centre where the floe overlaps nothing.
+    free: Option<Point2>,
+    /// Else the centre tried where it overlapped least, with its overlap depth, m.
+    least_overlap: Option<(Real, Point2)>,
+}
+
+impl Room<'_> {
+    /// Tries up to `max_tries` random points of `candidates` (lattice points that admitted
+    /// the inner disc of `class`) as centres of `shape` (a floe of `class`) inside `region`,
+    /// until one is free. A point whose clearance no longer admits the inner disc is dropped
+    /// from `candidates` without counting as a try.
+    #[allow(clippy::too_many_arguments)]
+    fn search(
+        &self,
+        rng: &mut SeededRng,
+        candidates: &mut Vec<usize>,
+        class: &FloeClass,
+        shape: &OrientedRect,
+        region: &Aabb2,
+        max_tries: usize,
+        scratch: &mut Vec<u32>,
+    ) -> Search {
+        let inner_radius = 0.5 * class.length_m.min(class.width_m);
+        let outer_radius = 0.5 * class.length_m.hypot(class.width_m);
+        let gap = self.gap;
+        let mut least: Option<(Real, Point2)> = None;
+        let mut tries = 0;
+        while tries < max_tries && !candidates.is_empty() {
+            let k = rng.below(candidates.len());
+            let point = candidates[k];
+            let clearance = self.lattice.clearance(point);
+            // A floe centred at p contains the disc of its inner radius around p, so any
+            // other floe within inner radius + gap of p rules p out for this class.
+            if clearance < inner_radius + gap - CLEARANCE_TOLERANCE_M {
+                candidates.swap_remove(k);
+                continue;
+            }
+            tries += 1;
+            let p = self.lattice.point(point);
+            if !region_contains(region, &p) {
+                continue;
+            }
+            // ... and a floe whose outer radius fits is free without further test.
+            let depth = if clearance >= outer_radius + gap + CLEARANCE_TOLERANCE_M {
+                0.0
+            } else {
+                let rect = OrientedRect {
+                    centre: p,
+                    ..*shape
+                };
+                let bound = least.map_or(Real::INFINITY, |b| b.0);
+                overlap_depth(&rect, self.floes, self.grid, gap, bound, scratch)
+            };
+            if depth == 0.0 {
+                return Search {
+                    free: Some(p),
+                    least_overlap: None,
+                };
+            }
+            if least.is_none_or(|b| depth < b.0) {
+                least = Some((depth, p));
+            }
+        }
+        Search {
+            free: None,
+            least_overlap: least,
+        }
+    }
 }
 
 /// Sum of the penetration depths of `rect` against the placed floes, stopping early once it
