@@ -371,3 +371,84 @@ fn the_run_folder_holds_the_scene_as_used_and_it_reads_back_equal() {
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("run.json")).unwrap()).unwrap();
     assert_eq!(manifest["scene_source"], SCENE);
 }
+
+/// `--set` changes the scene before the run, as `packice check --set` does: the run uses and
+/// keeps the changed scene, `--resume` finds it again from the built-in scene and the
+/// assignments kept in `run.json`, and a bad value is refused with its key.
+#[test]
+fn a_set_changes_the_scene_of_the_run_and_a_resume_finds_it_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        common::packice()
+            .current_dir(dir.path())
+            .args([
+                "run",
+                "quick",
+                "--quiet",
+                "--speeds",
+                "1.304",
+                "--duration",
+                "0.002",
+            ])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = run(&[
+        "--out",
+        "r",
+        "--set",
+        "time.dt_safety_factor=0.1",
+        "--set",
+        "ice.floe_model=composite",
+    ]);
+    common::assert_succeeded(&out);
+    let folder = dir.path().join("r");
+    let path = folder.join(scene::RESOLVED_SCENE_FILE);
+    let used = scene::parse(
+        &std::fs::read_to_string(&path).unwrap(),
+        scene::SceneOrigin::File(path),
+    )
+    .unwrap()
+    .scene;
+    assert_eq!(used.ice.floe_model, scene::FloeModel::Composite);
+    assert_eq!(used.time.dt_safety_factor.get(), 0.1);
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("run.json")).unwrap()).unwrap();
+    assert_eq!(
+        manifest["set"],
+        serde_json::json!(["time.dt_safety_factor=0.1", "ice.floe_model=composite"])
+    );
+    // The step is the automatic one at the changed factor: a quarter of the step at quick's
+    // own factor, 0.4.
+    let summary = |folder: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(folder.join("summary.json")).unwrap())
+            .unwrap()
+    };
+    common::assert_succeeded(&run(&[
+        "--out",
+        "plain",
+        "--set",
+        "ice.floe_model=composite",
+    ]));
+    let (dt_set, dt_plain) = (
+        summary(&folder)["speeds"][0]["dt_s"].as_f64().unwrap(),
+        summary(&dir.path().join("plain"))["speeds"][0]["dt_s"]
+            .as_f64()
+            .unwrap(),
+    );
+    assert!(
+        (dt_set / dt_plain - 0.25).abs() < 1e-12,
+        "{dt_set} against {dt_plain}"
+    );
+    // Resuming the finished run reads the built-in scene with the kept assignments (without
+    // them its text would not be the one the run started with).
+    let out = common::packice()
+        .current_dir(dir.path())
+        .args(["run", "--resume", "r", "--quiet"])
+        .output()
+        .unwrap();
+    common::assert_succeeded(&out);
+    let err = common::stderr_of_failure(&run(&["--out", "bad", "--set", "ice.thickness_m=-1"]));
+    assert!(err.contains("ice.thickness_m"), "{err}");
+}

@@ -34,6 +34,11 @@ pub struct Args {
     /// Built-in scene name or path to a scene file.
     #[arg(default_value = "quick", conflicts_with = "resume")]
     scene: String,
+    /// Change a scene value first, as a dotted key of the scene file (e.g. `--set
+    /// ice.floe_model=composite --set time.dt_safety_factor=0.2`); repeatable; kept in
+    /// run.json for --resume.
+    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
+    set: Vec<String>,
     /// Speeds to run, m/s [default: the scene's `ship.speeds_mps`].
     #[arg(long, value_delimiter = ',')]
     speeds: Option<Vec<f64>>,
@@ -91,7 +96,7 @@ pub fn run(args: Args) -> Result<()> {
             (manifest, dir.clone())
         }
         None => {
-            let loaded = scene::load(&args.scene)?;
+            let loaded = scene::load_with(&args.scene, &args.set)?;
             let Some(ship) = &loaded.scene.ship else {
                 bail!("{} has no [ship]: nothing to run", loaded.origin);
             };
@@ -121,6 +126,7 @@ pub fn run(args: Args) -> Result<()> {
                 packice_version: env!("CARGO_PKG_VERSION").to_owned(),
                 scene_arg: args.scene.clone(),
                 scene_source: loaded.source.clone(),
+                set: args.set.clone(),
                 speeds,
                 duration_s: duration,
                 seed: args.seed,

@@ -26,8 +26,12 @@ pub struct RunManifest {
     pub packice_version: String,
     /// The scene argument (a built-in name or a path).
     pub scene_arg: String,
-    /// The scene's text when the run started.
+    /// The scene's text when the run started, the `--set` assignments applied.
     pub scene_source: String,
+    /// The `--set` assignments the run was started with (absent in runs started before it
+    /// existed, and when there were none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub set: Vec<String>,
     pub speeds: Vec<f64>,
     pub duration_s: Option<f64>,
     /// The seed given with `--seed`, if any (absent in runs started before it existed).
@@ -48,14 +52,15 @@ impl RunManifest {
         write_json(self, dir, Self::FILE)
     }
 
-    /// The scene the run was started with: from its file, or the built-in one if its text
-    /// has not changed since.
+    /// The scene the run was started with: its text as the run kept it (a file's, with
+    /// paths in it relative to the file), or the built-in one with the run's `--set`
+    /// assignments if its text has not changed since.
     pub fn load_scene(&self) -> Result<LoadedScene> {
         let path = Path::new(&self.scene_arg);
         let loaded = if path.is_file() {
             scene::parse(&self.scene_source, SceneOrigin::File(path.to_path_buf()))?
         } else {
-            let loaded = scene::load(&self.scene_arg)?;
+            let loaded = scene::load_with(&self.scene_arg, &self.set)?;
             if loaded.source != self.scene_source {
                 bail!(
                     "the scene `{}` is not the one this run started with",

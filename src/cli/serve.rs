@@ -145,6 +145,7 @@ pub fn run(args: Args) -> Result<()> {
         packice_version: env!("CARGO_PKG_VERSION").to_owned(),
         scene_arg: args.scene.clone(),
         scene_source: loaded.source.clone(),
+        set: Vec::new(),
         speeds: vec![speed],
         duration_s: args.duration,
         seed: args.seed,
