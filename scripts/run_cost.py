@@ -7,9 +7,10 @@ the three factors, so that a target in minutes can be set against the one that m
 
     scripts/run_cost.py run-quick [run-paper-c60 ...] [--json]
 
-It reads summary.json (steps, dt_s, wall_s, floe_steps, stage_seconds) and each speed's
-timeseries_U*.csv (t_s, floes_awake, wall_s): the first sample with a floe awake splits the
-wall time.
+It reads the folder as scripts/compare.py does (its summary.json checked, each speed's
+timeseries_U*.csv found the same way) and uses summary.json's steps, dt_s, wall_s,
+floe_steps and stage_seconds and the time series' t_s, floes_awake and wall_s: the first
+sample with a floe awake splits the wall time.
 """
 
 import argparse
@@ -17,6 +18,9 @@ import csv
 import json
 import pathlib
 import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from compare import InputError, Run  # noqa: E402
 
 STAGES = ("broad_phase", "forces", "integrate", "checks", "sleep")
 
@@ -64,14 +68,14 @@ def speed_cost(speed, rows):
 
 def run_cost(folder):
     """The cost figures of every speed of a run folder."""
-    folder = pathlib.Path(folder)
-    summary = json.loads((folder / "summary.json").read_text())
+    run = Run(pathlib.Path(folder))
     out = []
-    for speed in summary["speeds"]:
-        series = folder / f"timeseries_U{speed['speed_mps']:.3f}.csv"
-        rows = list(csv.DictReader(series.open())) if series.exists() else []
+    for speed in run.summary["speeds"]:
+        series = run.timeseries_path(speed["speed_mps"])
+        rows = list(csv.DictReader(series.open())) if series else []
         out.append(speed_cost(speed, rows))
-    return {"folder": str(folder), "scene": summary["scene"], "threads": summary["threads"], "speeds": out}
+    return {"folder": str(folder), "scene": run.summary["scene"],
+            "threads": run.summary.get("threads"), "speeds": out}
 
 
 def main(argv=None):
@@ -81,7 +85,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     try:
         runs = [run_cost(f) for f in args.folders]
-    except (OSError, KeyError, ValueError) as e:
+    except (InputError, OSError, KeyError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     if args.json:

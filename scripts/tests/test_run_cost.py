@@ -17,9 +17,14 @@ def run_folder(tmp_path):
     10 s of wall time, 6 of them in the forces stage."""
     (tmp_path / "summary.json").write_text(json.dumps({
         "scene": "synthetic",
+        "seed": 1,
         "threads": 1,
         "speeds": [{
             "speed_mps": 1.0,
+            "finished": True,
+            "ice_resistance_n": None,
+            "open_water_resistance_n": 1.0,
+            "window_s": [0.3, 1.0],
             "steps": 1000,
             "dt_s": 1e-3,
             "wall_s": 10.0,
