@@ -12,7 +12,7 @@ fn bench(cache: &std::path::Path, extra: &[&str]) -> serde_json::Value {
             "--in-ice",
             "quick",
             "--bow-in-ice",
-            "0.2",
+            "0.4",
             "--for",
             "0.05",
         ])
@@ -47,13 +47,14 @@ fn the_cached_state_is_the_runs_state() {
     ] {
         assert_eq!(first[key], again[key], "{key}");
     }
-    // The bow 0.2 m into the ice at 1.304 m/s: the hull is pushing floes.
+    // The bow 0.4 m into the ice at 1.304 m/s: the hull is pushing floes (at 0.2 m the bow's
+    // flow still holds them off it: no contact in the 0.05 s).
     assert!(first["mean_ice_resistance_n"].as_f64().unwrap() > 0.0);
     assert!(first["floes_awake_end"].as_u64().unwrap() > 0);
     let start = first["start_s"].as_f64().unwrap();
     let dt = first["dt_s"].as_f64().unwrap();
     assert!(
-        (start - 1.2 / 1.304).abs() <= 0.5 * dt,
+        (start - 1.4 / 1.304).abs() <= 0.5 * dt,
         "{start}: the nearest step"
     );
 }

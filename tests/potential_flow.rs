@@ -204,3 +204,114 @@ fn tabulated_hull_flow_matches_the_panel_solution_and_pushes_a_floe_aside() {
         "the floe should move ahead and to port: {v:?}"
     );
 }
+
+#[test]
+fn a_point_is_inside_a_body_exactly_when_its_panels_enclose_it() {
+    let r = 0.5;
+    let sphere = PanelSolution::solve(icosphere(Point3::origin(), r, 2), false);
+    for (p, inside) in [
+        (Vector3::zeros(), true),
+        (Vector3::new(0.0, 0.45, 0.0), true),
+        (Vector3::new(0.3, -0.3, 0.2), true),
+        (Vector3::new(0.0, 0.55, 0.0), false),
+        (Vector3::new(2.0, 1.0, -1.0), false),
+    ] {
+        assert_eq!(sphere.contains(&p), inside, "{p:?}");
+    }
+    // The double body: inside its waterline just below the calm surface, and under it down
+    // to the keel; outside beside the midbody, ahead of the stem, below the keel.
+    let hull = BulkerHull::build(&paper_hull(30)).unwrap();
+    let sol = PanelSolution::solve(wetted_panels(&hull.mesh, 0.28), true);
+    for (x, y, z, inside) in [
+        (2.4, 0.0, -0.01, true),
+        (2.4, 0.34, -0.01, true),
+        (2.4, -0.2, -0.27, true),
+        (2.4, 0.38, -0.01, false),
+        (2.4, 0.0, -0.29, false),
+        (5.1, 0.0, -0.01, false),
+    ] {
+        assert_eq!(
+            sol.contains(&Vector3::new(x, y, z)),
+            inside,
+            "({x}, {y}, {z})"
+        );
+    }
+}
+
+/// The half-breadth of the double body at (x, z), by bisection on `contains` between the
+/// centreline (inside) and `y_out` (outside).
+fn half_breadth(sol: &PanelSolution, x: Real, z: Real, y_out: Real) -> Real {
+    let (mut lo, mut hi) = (0.0, y_out);
+    assert!(sol.contains(&Vector3::new(x, lo, z)) && !sol.contains(&Vector3::new(x, hi, z)));
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if sol.contains(&Vector3::new(x, mid, z)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+#[test]
+fn beside_the_hull_the_table_gives_the_waters_acceleration_not_the_interior_solutions() {
+    use packice::fluid::FlowField;
+    use packice::fluid::hull_flow::HullFlow;
+
+    let hull = BulkerHull::build(&paper_hull(30)).unwrap();
+    let sol = PanelSolution::solve(wetted_panels(&hull.mesh, 0.28), true);
+    // The run's table: 5 cm nodes, so a floe beside the hull lies between nodes in water and
+    // nodes inside the hull.
+    let (u, depth) = (1.3, 0.0083);
+    let flow = HullFlow::new(&sol, u, 0.0, depth, 1.5, 0.05);
+    let tank = |p: &Vector3, t: Real| sol.velocity(&Vector3::new(p.x - u * t, p.y, p.z)) * u;
+    let particle = |p: &Vector3| {
+        let dt = 1e-4;
+        let v = tank(p, 0.0);
+        (tank(&(p + v * dt), dt) - tank(&(p - v * dt), -dt)) / (2.0 * dt)
+    };
+    // Round the bow (where the flow turns hardest), along the shoulder and the midbody, and
+    // past the stern, on either side, from 1 cm off the hull to 8 cm (the centre of a 0.1 m
+    // floe against the hull is 5 cm off it or more). Within a few centimetres of the stem
+    // (x >= 4.7 m, the stem at 4.82 m) the acceleration changes by metres per second squared
+    // a centimetre, finer than a 5 cm table resolves: there the bound is looser.
+    let (mut worst, mut worst_v) = ([0.0 as Real; 4], [0.0 as Real; 4]);
+    let offsets = [0.01, 0.03, 0.05, 0.08];
+    for x in [4.75, 4.70, 4.6, 4.5, 4.3, 4.0, 2.4, 0.6, 0.3] {
+        let hb = half_breadth(&sol, x, -depth, 0.5);
+        for side in [1.0, -1.0] {
+            for (n, off) in offsets.iter().enumerate() {
+                let p = Vector3::new(x, side * (hb + off), -depth);
+                let table = flow.water_acceleration(&p, 0.0);
+                let exact = particle(&p);
+                let error = (table.xy() - exact.xy()).norm();
+                println!(
+                    "x {x:.2} y {:+.3}: table ({:+.2}, {:+.2}), particle ({:+.2}, {:+.2}) m/s^2",
+                    p.y, table.x, table.y, exact.x, exact.y
+                );
+                worst[n] = worst[n].max(error);
+                let v = flow.sample(&p, 0.0).velocity;
+                worst_v[n] = worst_v[n].max((v - tank(&p, 0.0)).norm());
+                if *off >= 0.05 {
+                    let bound = if x >= 4.7 {
+                        2.5
+                    } else {
+                        0.15 * exact.xy().norm() + 0.1
+                    };
+                    assert!(
+                        error < bound,
+                        "at {p:?}: table {table:?}, particle {exact:?} m/s^2"
+                    );
+                    assert!((v - tank(&p, 0.0)).norm() < 0.03 * u, "velocity at {p:?}");
+                }
+            }
+        }
+    }
+    for n in 0..offsets.len() {
+        println!(
+            "{} m off the hull: largest error {:.2} m/s^2, velocity {:.3} m/s",
+            offsets[n], worst[n], worst_v[n]
+        );
+    }
+}

@@ -7,9 +7,12 @@
 //! The water's acceleration is tabulated beside it. The flow is steady in the ship's frame,
 //! u(x, y, t) = U f(x - X(t), y) with X' = U, so in the tank frame
 //! Du/Dt = du/dt + (u . grad) u = U^2 ((f_x - 1) df/dxi + f_y df/dy): the table holds the
-//! bracket per unit speed squared, from central differences of the tabulated velocities
-//! between neighbouring nodes (the rigid lid carries no surface slope: the double-body
-//! pressure gradient is all in this acceleration).
+//! bracket per unit speed squared, from differences of the tabulated velocities between
+//! neighbouring nodes in water, central where both hold water and one-sided beside the hull
+//! (the rigid lid carries no surface slope: the double-body pressure gradient is all in this
+//! acceleration). Nodes inside the hull's section at the table's depth hold nothing. Within a
+//! few centimetres of the stem the acceleration changes by metres per second squared a
+//! centimetre, finer than the table resolves; there it is the table's smoothed value.
 
 use std::sync::Arc;
 
@@ -31,37 +34,56 @@ pub struct HullFlow {
 }
 
 /// The induced velocity per unit ship speed on a horizontal grid in the hull's frame (the same
-/// for every speed: the double-body flow scales with it).
+/// for every speed: the double-body flow scales with it). Nodes inside the hull hold no value:
+/// a source panel solution has a velocity there, but not the water's, and interpolating it
+/// into the nodes outside would put it on the floes beside the hull.
 pub struct UnitFlowTable {
     /// Depth of the tabulated points below the calm surface, m.
     pub depth_m: Real,
     grid: ShipGrid,
-    /// Induced velocity per unit speed at the grid points (row-major in x).
-    values: Vec<Vector3>,
-    /// The water's horizontal acceleration per unit speed squared at the grid points, 1/m.
-    accelerations: Vec<Vector3>,
+    /// Induced velocity per unit speed at the grid points (row-major in x); `None` inside the
+    /// hull.
+    values: Vec<Option<Vector3>>,
+    /// The water's horizontal acceleration per unit speed squared at the grid points, 1/m;
+    /// `None` inside the hull and where no derivative can be formed from the water's nodes.
+    accelerations: Vec<Option<Vector3>>,
+}
+
+/// The derivative of `f` at node `k` along a row or column, from its neighbours `before` and
+/// `after` (`None` past the grid's edge) that hold water: central where both do, one-sided
+/// from `k` where one does, `None` where neither does. `step` is the node spacing, m.
+fn derivative(
+    f: &[Option<Vector3>],
+    k: usize,
+    before: Option<usize>,
+    after: Option<usize>,
+    step: Real,
+) -> Option<Vector3> {
+    let at = |n: Option<usize>| n.and_then(|n| f[n]);
+    match (at(before), f[k], at(after)) {
+        (Some(lo), _, Some(hi)) => Some((hi - lo) / (2.0 * step)),
+        (Some(lo), Some(here), None) => Some((here - lo) / step),
+        (None, Some(here), Some(hi)) => Some((hi - here) / step),
+        _ => None,
+    }
 }
 
 /// The water's acceleration per unit speed squared at the nodes of `grid`, from the unit
-/// velocities `f` there: (f_x - 1) df/dxi + f_y df/dy by central differences between the
-/// neighbouring nodes (one-sided on the edges), horizontal.
-fn unit_accelerations(grid: &ShipGrid, f: &[Vector3]) -> Vec<Vector3> {
+/// velocities `f` there (`None` inside the hull): (f_x - 1) df/dxi + f_y df/dy by differences
+/// between the neighbouring nodes in water, horizontal.
+fn unit_accelerations(grid: &ShipGrid, f: &[Option<Vector3>]) -> Vec<Option<Vector3>> {
     let (nx, ny) = (grid.nx, grid.ny);
-    let derivative =
-        |lo: usize, hi: usize, span: usize| (f[hi] - f[lo]) / (span as Real * grid.step);
     (0..grid.len())
         .map(|k| {
+            let here = f[k]?;
             let (i, j) = (k % nx, k / nx);
-            if nx < 2 || ny < 2 {
-                return Vector3::zeros();
-            }
-            let (i0, i1) = (i.saturating_sub(1), (i + 1).min(nx - 1));
-            let (j0, j1) = (j.saturating_sub(1), (j + 1).min(ny - 1));
-            let d_dx = derivative(j * nx + i0, j * nx + i1, i1 - i0);
-            let d_dy = derivative(j0 * nx + i, j1 * nx + i, j1 - j0);
-            let mut a = d_dx * (f[k].x - 1.0) + d_dy * f[k].y;
+            let (left, right) = ((i > 0).then(|| k - 1), (i + 1 < nx).then(|| k + 1));
+            let (below, above) = ((j > 0).then(|| k - nx), (j + 1 < ny).then(|| k + nx));
+            let d_dx = derivative(f, k, left, right, grid.step)?;
+            let d_dy = derivative(f, k, below, above, grid.step)?;
+            let mut a = d_dx * (here.x - 1.0) + d_dy * here.y;
             a.z = 0.0;
-            a
+            Some(a)
         })
         .collect()
 }
@@ -117,12 +139,11 @@ impl UnitFlowTable {
         let (x0, y0) = (xmin - margin_m, -(ymax + margin_m));
         let grid = ShipGrid::covering(x0, xmax + margin_m, y0, -y0, step_m);
         let z = -depth_m;
-        // Points inside the hull's waterline carry no floes; they are tabulated all the same.
-        let values: Vec<Vector3> = (0..grid.len())
+        let values: Vec<Option<Vector3>> = (0..grid.len())
             .into_par_iter()
             .map(|k| {
                 let (x, y) = grid.node(k);
-                solution.velocity(&Vector3::new(x, y, z))
+                solution.velocity_in_fluid(&Vector3::new(x, y, z))
             })
             .collect();
         let accelerations = unit_accelerations(&grid, &values);
@@ -134,18 +155,20 @@ impl UnitFlowTable {
         }
     }
 
-    /// Induced velocity per unit speed at (x, y) of the hull frame, interpolated.
+    /// Induced velocity per unit speed at (x, y) of the hull frame, interpolated from the
+    /// nodes in water around it; zero (water at rest) outside the grid and where every node
+    /// around it lies inside the hull (a floe pushed under the bottom).
     pub fn unit_velocity(&self, x: Real, y: Real) -> Vector3 {
         self.grid
-            .interpolate(&self.values, x, y)
+            .interpolate_known(&self.values, x, y)
             .unwrap_or_else(Vector3::zeros)
     }
 
     /// The water's horizontal acceleration per unit speed squared at (x, y) of the hull
-    /// frame, interpolated, 1/m.
+    /// frame, interpolated like the velocity, 1/m.
     pub fn unit_acceleration(&self, x: Real, y: Real) -> Vector3 {
         self.grid
-            .interpolate(&self.accelerations, x, y)
+            .interpolate_known(&self.accelerations, x, y)
             .unwrap_or_else(Vector3::zeros)
     }
 }

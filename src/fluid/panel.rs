@@ -45,22 +45,45 @@ impl Panel {
         }
     }
 
-    /// Velocity induced at `p` by a unit source density (1 m^3/s per m^2) on the panel.
-    pub fn unit_source_velocity(&self, p: &Vector3) -> Vector3 {
-        let four_pi = 4.0 * std::f64::consts::PI;
+    /// The corners relative to `p` and their distances from it.
+    fn relative_corners(&self, p: &Vector3) -> ([Vector3; 3], [Real; 3]) {
         let r = [
             self.corners[0] - p,
             self.corners[1] - p,
             self.corners[2] - p,
         ];
-        let len = [r[0].norm(), r[1].norm(), r[2].norm()];
-        // Solid angle (signed: positive on the normal's side).
+        (r, [r[0].norm(), r[1].norm(), r[2].norm()])
+    }
+
+    /// The solid angle the panel subtends at `p` (van Oosterom and Strackee 1983), signed:
+    /// positive on the normal's side.
+    fn signed_solid_angle(r: &[Vector3; 3], len: &[Real; 3]) -> Real {
         let numerator = -r[0].dot(&r[1].cross(&r[2]));
         let denominator = len[0] * len[1] * len[2]
             + r[0].dot(&r[1]) * len[2]
             + r[0].dot(&r[2]) * len[1]
             + r[1].dot(&r[2]) * len[0];
-        let omega = 2.0 * numerator.atan2(denominator);
+        2.0 * numerator.atan2(denominator)
+    }
+
+    /// The solid angle the panel subtends at `p`, positive on the normal's (the fluid's)
+    /// side, in steradians.
+    pub fn solid_angle(&self, p: &Vector3) -> Real {
+        let (r, len) = self.relative_corners(p);
+        Panel::signed_solid_angle(&r, &len)
+    }
+
+    /// Velocity induced at `p` by a unit source density (1 m^3/s per m^2) on the panel.
+    pub fn unit_source_velocity(&self, p: &Vector3) -> Vector3 {
+        self.unit_source_velocity_and_solid_angle(p).0
+    }
+
+    /// [`Panel::unit_source_velocity`] at `p` and [`Panel::solid_angle`] there, from one
+    /// evaluation.
+    fn unit_source_velocity_and_solid_angle(&self, p: &Vector3) -> (Vector3, Real) {
+        let four_pi = 4.0 * std::f64::consts::PI;
+        let (r, len) = self.relative_corners(p);
+        let omega = Panel::signed_solid_angle(&r, &len);
         let mut v = self.normal * omega;
         for k in 0..3 {
             let (a, b) = (self.corners[k], self.corners[(k + 1) % 3]);
@@ -73,7 +96,7 @@ impl Panel {
                 v += outward * ((sum + d) / (sum - d)).ln();
             }
         }
-        v / four_pi
+        (v / four_pi, omega)
     }
 }
 
@@ -116,6 +139,12 @@ pub struct PanelSolution {
     pub sigma: Vec<Real>,
     /// Whether the mirror images in z = 0 are part of the body (double body).
     pub mirrored: bool,
+}
+
+/// Whether a total solid angle `omega` (steradians) subtended by a closed surface whose
+/// normals point outwards is that at a point inside it (-4 pi; 0 outside).
+fn encloses(omega: Real) -> bool {
+    omega < -2.0 * std::f64::consts::PI
 }
 
 fn mirror(p: &Panel) -> Panel {
@@ -198,6 +227,39 @@ impl PanelSolution {
             }
         }
         v
+    }
+
+    /// Whether `p` lies inside the body (the double body, when mirrored): the panels, whose
+    /// normals point into the fluid, subtend a total solid angle of -4 pi at a point inside
+    /// a closed surface and 0 outside it (its winding number), so the test has no special
+    /// cases at edges or vertices.
+    pub fn contains(&self, p: &Vector3) -> bool {
+        let mut omega = 0.0;
+        for panel in &self.panels {
+            omega += panel.solid_angle(p);
+            if self.mirrored {
+                omega += mirror(panel).solid_angle(p);
+            }
+        }
+        encloses(omega)
+    }
+
+    /// The fluid velocity at `p` as [`PanelSolution::velocity`], or `None` where `p` lies
+    /// inside the body ([`PanelSolution::contains`]): both from one pass over the panels.
+    pub fn velocity_in_fluid(&self, p: &Vector3) -> Option<Vector3> {
+        let (mut v, mut omega) = (Vector3::zeros(), 0.0);
+        let mut add = |panel: &Panel, s: Real| {
+            let (vk, ok) = panel.unit_source_velocity_and_solid_angle(p);
+            v += vk * s;
+            omega += ok;
+        };
+        for (panel, s) in self.panels.iter().zip(&self.sigma) {
+            add(panel, *s);
+            if self.mirrored {
+                add(&mirror(panel), *s);
+            }
+        }
+        (!encloses(omega)).then_some(v)
     }
 }
 

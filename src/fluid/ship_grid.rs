@@ -98,6 +98,32 @@ impl ShipGrid {
         let [a, b, c, d] = self.corners(x, y)?;
         Some(values[a.0] * a.1 + values[b.0] * b.1 + values[c.0] * c.1 + values[d.0] * d.1)
     }
+
+    /// `values` interpolated at (x, y) over the corners that hold one, their bilinear
+    /// weights renormalised to sum to 1; `None` outside the grid or where no corner holds a
+    /// value.
+    pub fn interpolate_known<T>(&self, values: &[Option<T>], x: Real, y: Real) -> Option<T>
+    where
+        T: Copy + Mul<Real, Output = T> + Add<Output = T>,
+    {
+        let mut sum: Option<T> = None;
+        let mut weight = 0.0;
+        for (k, w) in self.corners(x, y)? {
+            if let Some(value) = values[k] {
+                sum = Some(match sum {
+                    Some(s) => s + value * w,
+                    None => value * w,
+                });
+                weight += w;
+            }
+        }
+        // A point on a node with no value, and its neighbours' weights all zero, has no
+        // interpolant either.
+        if weight <= 0.0 {
+            return None;
+        }
+        sum.map(|s| s * (1.0 / weight))
+    }
 }
 
 #[cfg(test)]
@@ -121,5 +147,28 @@ mod tests {
         }
         assert_eq!(g.interpolate(&values, 2.0, 0.0), None);
         assert_eq!(g.interpolate(&values, 0.0, -0.6), None);
+    }
+
+    #[test]
+    fn interpolation_over_known_nodes_renormalises_their_weights() {
+        let g = ShipGrid::covering(0.0, 1.0, 0.0, 1.0, 1.0);
+        // Nodes (0,0), (1,0), (0,1), (1,1); the last has no value.
+        let values = [Some(1.0), Some(2.0), Some(3.0), None];
+        let all = [Some(1.0), Some(2.0), Some(3.0), Some(4.0)];
+        let full: Vec<Real> = all.iter().map(|v| v.unwrap()).collect();
+        assert_eq!(
+            g.interpolate_known(&all, 0.3, 0.6),
+            g.interpolate(&full, 0.3, 0.6)
+        );
+        // Weights 0.28, 0.12, 0.42 over the known corners, renormalised by 0.82.
+        let v = g.interpolate_known(&values, 0.3, 0.6).unwrap();
+        let expected = (0.28 * 1.0 + 0.12 * 2.0 + 0.42 * 3.0) / 0.82;
+        assert!((v - expected).abs() < 1e-12, "{v} vs {expected}");
+        // On the unknown node itself the other weights are all zero: no value.
+        assert_eq!(
+            g.interpolate_known(&[None, Some(1.0), None, None], 0.0, 0.0),
+            None
+        );
+        assert_eq!(g.interpolate_known(&values, 1.5, 0.5), None);
     }
 }
