@@ -38,6 +38,10 @@ enum Command {
     /// fastest speed; checks the field, the step and its limit, overlaps, NaN/Inf, runaway
     /// floes, the energy balance and conservation, and prints pass or fail.
     Check(cli::check::Args),
+    /// The recorded CFD flow against the double-body flow on lines round the hull (its side
+    /// 2 to 20 cm off it, ahead of the stem, across the bow wave) at the floes' depth: a CSV
+    /// and a table of their differences.
+    FlowLines(cli::flow_lines::Args),
     /// Build (parametric) or check (STL) the scene's hull and write it as STL.
     Hull(cli::hull::HullArgs),
     /// Print the hull's hydrostatics at a draft and trim, and its floating equilibrium.
@@ -69,6 +73,7 @@ fn main() -> std::process::ExitCode {
         Command::Serve(args) => cli::serve::run(args),
         Command::Study(args) => cli::study::run(args),
         Command::Check(args) => cli::check::run(args),
+        Command::FlowLines(args) => cli::flow_lines::run(args),
         Command::Hull(args) => cli::hull::run_hull(args),
         Command::Hydrostatics(args) => cli::hull::run_hydrostatics(args),
         Command::OpenWater(args) => cli::hull::run_open_water(args),

@@ -125,7 +125,9 @@ impl Knob {
             Knob::FloeModel => &["composite", "rounded_plate"],
             Knob::SphereSpacing => &["0.5", "1.0"],
             Knob::FieldLength => &["6", "9", "12"],
-            Knob::Flow => &["potential", "still"],
+            // `recorded` with no path: the CFD recordings shipped with packice (the paper's
+            // hull only; a scene with another hull studies `--values potential,still`).
+            Knob::Flow => &["potential", "recorded", "still"],
             Knob::Region | Knob::PressureGradient | Knob::AddedMass => &["off", "on"],
         }
     }
@@ -145,7 +147,8 @@ impl Knob {
             Knob::Dt | Knob::SphereSpacing => Finest::Smallest,
             Knob::FieldLength => Finest::Largest,
             Knob::FloeModel => Finest::Named("composite"),
-            Knob::Flow => Finest::Named("potential"),
+            // The CFD's water (the paper's CFD-DEM model) against the embedded flows.
+            Knob::Flow => Finest::Named("recorded"),
             Knob::Region => Finest::Named("off"),
             // The complete force model is the reference.
             Knob::PressureGradient | Knob::AddedMass => Finest::Named("on"),
@@ -530,6 +533,15 @@ mod tests {
         let t: toml::Table = Knob::Flow.apply(text, "still").unwrap().parse().unwrap();
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
         assert_eq!(t["flow"]["model"].as_str(), Some("still"));
+        // A recorded flow with no path: the shipped recordings, the reference by default.
+        let t: toml::Table = Knob::Flow.apply(text, "recorded").unwrap().parse().unwrap();
+        assert_eq!(t["flow"].as_table().unwrap().len(), 1);
+        assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
+        let values = strings(Knob::Flow.default_values());
+        assert_eq!(
+            values[Knob::Flow.reference(&values, None).unwrap()],
+            "recorded"
+        );
     }
 
     #[test]

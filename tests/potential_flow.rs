@@ -238,22 +238,6 @@ fn a_point_is_inside_a_body_exactly_when_its_panels_enclose_it() {
     }
 }
 
-/// The half-breadth of the double body at (x, z), by bisection on `contains` between the
-/// centreline (inside) and `y_out` (outside).
-fn half_breadth(sol: &PanelSolution, x: Real, z: Real, y_out: Real) -> Real {
-    let (mut lo, mut hi) = (0.0, y_out);
-    assert!(sol.contains(&Vector3::new(x, lo, z)) && !sol.contains(&Vector3::new(x, hi, z)));
-    for _ in 0..40 {
-        let mid = 0.5 * (lo + hi);
-        if sol.contains(&Vector3::new(x, mid, z)) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    hi
-}
-
 #[test]
 fn beside_the_hull_the_table_gives_the_waters_acceleration_not_the_interior_solutions() {
     use packice::fluid::FlowField;
@@ -279,7 +263,7 @@ fn beside_the_hull_the_table_gives_the_waters_acceleration_not_the_interior_solu
     let (mut worst, mut worst_v) = ([0.0 as Real; 4], [0.0 as Real; 4]);
     let offsets = [0.01, 0.03, 0.05, 0.08];
     for x in [4.75, 4.70, 4.6, 4.5, 4.3, 4.0, 2.4, 0.6, 0.3] {
-        let hb = half_breadth(&sol, x, -depth, 0.5);
+        let hb = sol.half_breadth(x, -depth, 0.5).unwrap();
         for side in [1.0, -1.0] {
             for (n, off) in offsets.iter().enumerate() {
                 let p = Vector3::new(x, side * (hb + off), -depth);
@@ -314,4 +298,37 @@ fn beside_the_hull_the_table_gives_the_waters_acceleration_not_the_interior_solu
             offsets[n], worst[n], worst_v[n]
         );
     }
+}
+
+#[test]
+fn the_flow_lines_lie_their_offset_off_the_hull_and_in_the_water() {
+    use packice::fluid::flow_lines::{SIDE_OFFSETS_M, hull_lines};
+
+    let hull = BulkerHull::build(&paper_hull(30)).unwrap();
+    let sol = PanelSolution::solve(wetted_panels(&hull.mesh, 0.28), true);
+    let depth = 0.0083;
+    let points = hull_lines(&sol, depth);
+    for p in &points {
+        let q = Vector3::new(p.x_m, p.y_m, -depth);
+        assert!(!sol.contains(&q), "{p:?} is inside the hull");
+    }
+    for d in SIDE_OFFSETS_M {
+        let line = format!("side_{}cm", (d * 100.0).round());
+        let side: Vec<_> = points.iter().filter(|p| p.line == line).collect();
+        // Every 2 cm along the 4.82 m waterline at this depth.
+        assert!(side.len() > 200, "{line}: {} points", side.len());
+        for p in side {
+            let b = sol.half_breadth(p.x_m, -depth, 5.0).unwrap();
+            assert!((p.y_m - b - d).abs() < 1e-6, "{p:?}: half-breadth {b}");
+        }
+    }
+    // Ahead of the stem, on the centreline: the first point 2 cm ahead of the section's
+    // foremost point (within a quarter of the spacing).
+    let ahead: Vec<_> = points.iter().filter(|p| p.line == "ahead").collect();
+    assert_eq!(ahead.len(), 75);
+    let first = ahead[0];
+    assert_eq!(first.y_m, 0.0);
+    assert!(sol.contains(&Vector3::new(first.x_m - 0.02, 0.0, -depth)));
+    assert!(!sol.contains(&Vector3::new(first.x_m - 0.02 + 0.005, 0.0, -depth)));
+    assert_eq!(points.iter().filter(|p| p.line == "bow_wave").count(), 75);
 }

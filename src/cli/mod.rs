@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod check;
 pub mod ensemble;
+pub mod flow_lines;
 pub mod generate;
 pub mod hull;
 pub mod run;

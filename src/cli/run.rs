@@ -185,11 +185,12 @@ pub fn run(args: Args) -> Result<()> {
         manifest.duration_s,
     )?;
     println!(
-        "{}: {} floes, {} speed(s) on {} thread(s); {} {}",
+        "{}: {} floes, {} speed(s) on {} thread(s), in {}; {} {}",
         s.name,
         field.floes.len(),
         speeds.len(),
         threads,
+        s.flow.describe(),
         if args.resume.is_some() {
             "resuming"
         } else {

@@ -8,10 +8,12 @@
 //! OpenFOAM.
 
 pub mod floe_forces;
+pub mod flow_lines;
 pub mod hull_flow;
 pub mod panel;
 pub mod sampled;
 pub mod ship_grid;
+pub mod shipped;
 
 use crate::math::{Real, Vector3};
 

@@ -244,6 +244,26 @@ impl PanelSolution {
         encloses(omega)
     }
 
+    /// The body's half-breadth at (x, z): the y > 0 where a line from the centreline to
+    /// `y_far` leaves it (bisection on [`PanelSolution::contains`] to 1e-9 m), or `None` where
+    /// (x, 0, z) is not inside or (x, y_far, z) is not outside.
+    pub fn half_breadth(&self, x: Real, z: Real, y_far: Real) -> Option<Real> {
+        let inside = |y: Real| self.contains(&Vector3::new(x, y, z));
+        let (mut lo, mut hi) = (0.0, y_far);
+        if !inside(lo) || inside(hi) {
+            return None;
+        }
+        while hi - lo > 1e-9 {
+            let mid = 0.5 * (lo + hi);
+            if inside(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(hi)
+    }
+
     /// The fluid velocity at `p` as [`PanelSolution::velocity`], or `None` where `p` lies
     /// inside the body ([`PanelSolution::contains`]): both from one pass over the panels.
     pub fn velocity_in_fluid(&self, p: &Vector3) -> Option<Vector3> {

@@ -223,6 +223,11 @@ impl Recording {
     /// Reads a recording and checks that it is one.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading", path, e))?;
+        Recording::parse(&text, &format!("`{}`", path.display()))
+    }
+
+    /// A recording from its JSON `text`, checked; `origin` names it in the messages.
+    pub fn parse(text: &str, origin: &str) -> Result<Self> {
         // The format and version first, so that another version gets that message rather
         // than a missing field's.
         #[derive(Deserialize)]
@@ -230,39 +235,28 @@ impl Recording {
             format: String,
             version: u32,
         }
-        let head: Head = serde_json::from_str(&text).map_err(|e| {
-            Error::Setup(format!(
-                "`{}` is not a packice flow recording: {e}",
-                path.display()
-            ))
-        })?;
+        let not_one = |e: serde_json::Error| {
+            Error::Setup(format!("{origin} is not a packice flow recording: {e}"))
+        };
+        let head: Head = serde_json::from_str(text).map_err(not_one)?;
         if head.format != RECORDING_FORMAT || head.version != RECORDING_VERSION {
             return Err(Error::Setup(format!(
-                "`{}` is a {} version {}, this packice reads {RECORDING_FORMAT} version \
+                "{origin} is a {} version {}, this packice reads {RECORDING_FORMAT} version \
                  {RECORDING_VERSION} (version 1 sampled at a fixed depth below the calm \
                  level: record it again with `packice serve`)",
-                path.display(),
-                head.format,
-                head.version
+                head.format, head.version
             )));
         }
-        let r: Recording = serde_json::from_str(&text).map_err(|e| {
-            Error::Setup(format!(
-                "`{}` is not a packice flow recording: {e}",
-                path.display()
-            ))
-        })?;
+        let r: Recording = serde_json::from_str(text).map_err(not_one)?;
         if r.frame != SHIP_FRAME {
             return Err(Error::Setup(format!(
-                "`{}` is recorded in the ship frame `{}`, this packice replays `{SHIP_FRAME}`",
-                path.display(),
+                "{origin} is recorded in the ship frame `{}`, this packice replays `{SHIP_FRAME}`",
                 r.frame
             )));
         }
         if r.velocity.len() != r.grid.len() || r.surface_z.len() != r.grid.len() {
             return Err(Error::Setup(format!(
-                "`{}`: {} velocities and {} heights for a grid of {} nodes",
-                path.display(),
+                "{origin}: {} velocities and {} heights for a grid of {} nodes",
                 r.velocity.len(),
                 r.surface_z.len(),
                 r.grid.len()

@@ -24,6 +24,7 @@ use crate::fluid::floe_forces::FloeFluidForces;
 use crate::fluid::hull_flow::{HullFlow, UnitFlowTable};
 use crate::fluid::panel::{PanelSolution, wetted_panels};
 use crate::fluid::sampled::{RecordedHull, Recording};
+use crate::fluid::shipped::{SHIPPED_FOLDER, shipped_recordings};
 use crate::fluid::{FlowField, StillWater};
 use crate::hull::ShipHull;
 use crate::hydrostatics::Particulars;
@@ -133,7 +134,7 @@ impl Prepared {
             _ => None,
         };
         let recordings = match &scene.flow {
-            Flow::Recorded { path } => read_recordings(path)?,
+            Flow::Recorded { path } => load_recordings(path.as_deref())?,
             _ => Vec::new(),
         };
         Ok(Prepared {
@@ -160,15 +161,14 @@ impl Prepared {
 /// depth below the surface.
 fn check_replay(
     recording: &Recording,
-    path: &std::path::Path,
+    source: &str,
     scene: &Scene,
     hull: &ShipHull,
     field: &IceField,
 ) -> Result<()> {
     let refuse = |why: String| {
         Err(Error::Setup(format!(
-            "the flow recorded in `{}` (scene `{}`) cannot be replayed here: {why}",
-            path.display(),
+            "the flow recorded in {source} (scene `{}`) cannot be replayed here: {why}",
             recording.scene
         )))
     };
@@ -201,6 +201,15 @@ fn check_replay(
         }
     }
     Ok(())
+}
+
+/// The recordings of a recorded flow: at `path` (see [`read_recordings`]), or the shipped
+/// ones where there is none.
+pub fn load_recordings(path: Option<&std::path::Path>) -> Result<Vec<Recording>> {
+    match path {
+        Some(path) => read_recordings(path),
+        None => shipped_recordings(),
+    }
 }
 
 /// The recording at `path`, or every `flow_U*.json` in the folder `path`.
@@ -450,14 +459,17 @@ impl SpeedRunner {
                 Box::new(HullFlow::with_table(table, speed, ap_x))
             }
             Flow::Recorded { path } => {
+                let source = match path {
+                    Some(path) => format!("`{}`", path.display()),
+                    None => format!("the shipped recordings ({SHIPPED_FOLDER})"),
+                };
                 let recording = prepared.recording(speed).ok_or_else(|| {
                     Error::Setup(format!(
-                        "`{}` holds no flow recorded at {speed} m/s (recorded: {:?} m/s)",
-                        path.display(),
+                        "no flow recorded at {speed} m/s in {source} (recorded: {:?} m/s)",
                         prepared.recorded_speeds()
                     ))
                 })?;
-                check_replay(recording, path, scene, hull, field)?;
+                check_replay(recording, &source, scene, hull, field)?;
                 let start = Vector2::new(ship.g.x - body.cog_body.x, ship.g.y);
                 Box::new(recording.replay(start))
             }

@@ -447,8 +447,26 @@ pub enum Flow {
     Recorded {
         /// A recording, or a folder of them (one per speed; each speed of the run uses the
         /// one recorded at that speed). A relative path is taken from the current folder.
-        path: std::path::PathBuf,
+        /// Without it, the recordings shipped with packice (`fluid::shipped`: the coarse
+        /// CFD's open water around the paper's hull at its four speeds).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        path: Option<std::path::PathBuf>,
     },
+}
+
+impl Flow {
+    /// The flow model in a few words, for a run's first line.
+    pub fn describe(&self) -> String {
+        match self {
+            Flow::Still => "still water".to_owned(),
+            Flow::Potential => "the double-body potential flow".to_owned(),
+            Flow::Openfoam(_) => "OpenFOAM's flow, coupled".to_owned(),
+            Flow::Recorded { path: None } => {
+                "the shipped CFD recordings (coarse mesh, open water)".to_owned()
+            }
+            Flow::Recorded { path: Some(p) } => format!("the flow recorded in {}", p.display()),
+        }
+    }
 }
 
 /// The coupled mode's settings.

@@ -41,7 +41,7 @@ impl LoadedScene {
             let (lo, hi) = hull.mesh.bounds();
             s.resistance.min_window_m = Positive::new(hi.x - lo.x);
         }
-        if let Flow::Recorded { path } = &mut s.flow {
+        if let Flow::Recorded { path: Some(path) } = &mut s.flow {
             *path = absolute(path);
         }
         s
@@ -117,7 +117,7 @@ mod tests {
             };
         }
         loaded.scene.flow = Flow::Recorded {
-            path: PathBuf::from("flows"),
+            path: Some(PathBuf::from("flows")),
         };
         let resolved = loaded.resolved(&hull);
         let cwd = std::env::current_dir().unwrap();
@@ -128,7 +128,7 @@ mod tests {
         assert_eq!(
             resolved.flow,
             Flow::Recorded {
-                path: cwd.join("flows")
+                path: Some(cwd.join("flows"))
             }
         );
         let text = resolved.to_toml("").unwrap();

@@ -1,0 +1,102 @@
+//! The flow recordings shipped with packice (assets/flows/coarse, embedded in the binary):
+//! - they parse, one per speed of the paper's ship, and fit the hull and the floes' depth of
+//!   every built-in scene that sails that ship, so a replay is never refused for them;
+//! - they hold the flow a ship makes: ahead of the stem the water is pushed forwards and the
+//!   surface stands up in the bow wave, far out to the side the water is at rest, and the
+//!   bow wave is higher at the higher speed;
+//! - `packice check quick-cfd` (`quick` replaying them) sails into the ice on them and passes,
+//!   with no OpenFOAM and no path given.
+
+mod common;
+use common::*;
+
+use packice::fluid::sampled::RecordedHull;
+use packice::fluid::shipped::shipped_recordings;
+use packice::ice_field::FieldSpec;
+
+#[test]
+fn the_shipped_recordings_fit_the_paper_ship_and_hold_its_flow() {
+    let recordings = shipped_recordings().unwrap();
+    let speeds: Vec<f64> = recordings.iter().map(|r| r.speed_mps).collect();
+    assert_eq!(speeds, [0.537, 0.690, 0.997, 1.304]);
+    for name in ["quick", "quick-cfd", "paper-c60"] {
+        let loaded = packice::scene::load(name).unwrap();
+        let hull = packice::hull::from_scene(&loaded).unwrap().unwrap();
+        let depth = FieldSpec::from_scene(&loaded.scene).water_sampling_depth_m();
+        for r in &recordings {
+            assert_eq!(r.hull.mismatch(&RecordedHull::of(&hull)), None, "{name}");
+            assert!((r.below_surface_m - depth).abs() < 1e-12, "{name}");
+            assert!(r.mirrored, "a half-tank recording");
+        }
+    }
+    let mut bow_wave = Vec::new();
+    for r in &recordings {
+        let field = r.field();
+        let u = r.speed_mps;
+        // The grid has a row on the centreline; 5 cm ahead of the stem (x = 4.82 m from the
+        // AP), on it.
+        let ahead = field.at(4.87, 0.0).expect("sampled ahead of the stem");
+        assert!(
+            ahead.velocity.x > 0.05 * u,
+            "{u} m/s: the water ahead of the stem is pushed forwards: {ahead:?}"
+        );
+        assert!(ahead.surface_z > 0.0, "{u} m/s: the bow wave: {ahead:?}");
+        bow_wave.push(ahead.surface_z);
+        // The grid's outer row, about 1.5 m off the hull's side: water nearly at rest.
+        let (y_out, x_mid) = (r.grid.y0 + (r.grid.ny - 1) as f64 * r.grid.step - 1e-9, 2.4);
+        let side = field.at(x_mid, y_out).expect("sampled at the side");
+        assert!(
+            side.velocity.xy().norm() < 0.1 * u,
+            "{u} m/s: the water 1.5 m off the side: {side:?}"
+        );
+        // Mirrored: the same water on either side, v reversed.
+        let (port, starboard) = (field.at(3.0, 0.5).unwrap(), field.at(3.0, -0.5).unwrap());
+        assert_eq!(port.velocity.x, starboard.velocity.x);
+        assert_eq!(port.velocity.y, -starboard.velocity.y);
+    }
+    assert!(
+        bow_wave[3] > bow_wave[0],
+        "the bow wave grows with speed: {bow_wave:?} m"
+    );
+}
+
+#[test]
+fn quick_replays_the_shipped_flow_with_no_path_and_no_openfoam() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("check.json");
+    let out = packice()
+        .args([
+            "check",
+            "quick-cfd",
+            "--speed",
+            "1.304",
+            "--duration",
+            "0.3",
+            "--json",
+        ])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert_succeeded(&out);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("verdict: pass"));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["scene"], "quick-cfd");
+    let rows = report["rows"].as_array().unwrap();
+    assert!(rows.iter().all(|r| r["verdict"] == "pass"), "{report:#}");
+    // The same through `--set` on the scene that ships with the double-body flow: a path-less
+    // recorded flow is the shipped one.
+    let out = packice()
+        .args([
+            "check",
+            "quick",
+            "--set",
+            "flow.model=\"recorded\"",
+            "--speed",
+            "0.997",
+        ])
+        .args(["--duration", "0.3"])
+        .output()
+        .unwrap();
+    assert_succeeded(&out);
+}
