@@ -12,25 +12,30 @@
 # A speed whose recording is already in the work folder (${TMPDIR:-/tmp}/packice-record) is
 # not run again: a stopped script goes on where it was.
 set -euo pipefail
-cd "$(dirname "$0")/.."
 np=2
-into=assets/flows/coarse
+into=
 runs=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --np) np=$2; shift 2 ;;
     --into) into=$2; shift 2 ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
 done
 [ ${#runs[@]} -gt 0 ] || runs=(1.304:3.0 0.997:3.5 0.690:4.2 0.537:3.5)
+# --into and PACKICE are taken from the caller's folder; the rest from the repository's.
+[ -z "$into" ] || into=$(realpath -m "$into")
+[ -z "${PACKICE:-}" ] || PACKICE=$(realpath "$PACKICE")
+cd "$(dirname "$0")/.."
+into=${into:-assets/flows/coarse}
 packice=${PACKICE:-target/release/packice}
 [ -x "$packice" ] || { echo "error: $packice not built (cargo build --release)" >&2; exit 1; }
 work=${TMPDIR:-/tmp}/packice-record
 mkdir -p "$work" "$into"
 for run in "${runs[@]}"; do
-  speed=${run%%:*}
+  # packice names its files with the speed to 3 decimals (flow_U0.690.json).
+  speed=$(printf '%.3f' "${run%%:*}")
   end=${run##*:}
   record_after=$(python3 -c "print(round($end - 1.0, 6))")
   scene=$work/open_U$speed.toml

@@ -125,10 +125,18 @@ impl Knob {
             Knob::FloeModel => &["composite", "rounded_plate"],
             Knob::SphereSpacing => &["0.5", "1.0"],
             Knob::FieldLength => &["6", "9", "12"],
-            // `recorded` with no path: the CFD recordings shipped with packice (the paper's
-            // hull only; a scene with another hull studies `--values potential,still`).
-            Knob::Flow => &["potential", "recorded", "still"],
+            Knob::Flow => &["potential", "still"],
             Knob::Region | Knob::PressureGradient | Knob::AddedMass => &["off", "on"],
+        }
+    }
+
+    /// The values a named knob takes: its defaults and, for the flow, `recorded` (with no
+    /// path: the CFD recordings shipped with packice, which fit the paper's hull only, so it
+    /// is tried only when asked for).
+    pub fn allowed_values(self) -> &'static [&'static str] {
+        match self {
+            Knob::Flow => &["potential", "recorded", "still"],
+            k => k.default_values(),
         }
     }
 
@@ -147,7 +155,8 @@ impl Knob {
             Knob::Dt | Knob::SphereSpacing => Finest::Smallest,
             Knob::FieldLength => Finest::Largest,
             Knob::FloeModel => Finest::Named("composite"),
-            // The CFD's water (the paper's CFD-DEM model) against the embedded flows.
+            // The CFD's water (the paper's CFD-DEM model) where it is tried, else the
+            // double body (the first value).
             Knob::Flow => Finest::Named("recorded"),
             Knob::Region => Finest::Named("off"),
             // The complete force model is the reference.
@@ -166,8 +175,7 @@ impl Knob {
                 )),
             }
         } else {
-            // A named knob's values are its defaults, all of them.
-            let allowed = self.default_values();
+            let allowed = self.allowed_values();
             if !allowed.contains(&text) {
                 return Err(format!(
                     "`{text}` is not a value of knob {} (one of: {})",
@@ -533,14 +541,19 @@ mod tests {
         let t: toml::Table = Knob::Flow.apply(text, "still").unwrap().parse().unwrap();
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
         assert_eq!(t["flow"]["model"].as_str(), Some("still"));
-        // A recorded flow with no path: the shipped recordings, the reference by default.
+        // A recorded flow with no path: the shipped recordings, the reference where tried.
         let t: toml::Table = Knob::Flow.apply(text, "recorded").unwrap().parse().unwrap();
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
         assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
-        let values = strings(Knob::Flow.default_values());
+        let values = strings(Knob::Flow.allowed_values());
         assert_eq!(
             values[Knob::Flow.reference(&values, None).unwrap()],
             "recorded"
+        );
+        let values = strings(Knob::Flow.default_values());
+        assert_eq!(
+            values[Knob::Flow.reference(&values, None).unwrap()],
+            "potential"
         );
     }
 

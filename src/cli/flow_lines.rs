@@ -28,7 +28,10 @@ pub struct Args {
     /// recordings shipped with packice].
     #[arg(long)]
     recording: Option<PathBuf>,
-    /// CSV file to write [default: flow_lines_U<speed>.csv].
+    /// CSV file to write [default: flow_lines_U<speed>.csv, the speed to 3 decimals]. The
+    /// recorded values come from the recording's grid (0.1 m for the shipped ones), whose
+    /// nodes inside the hull hold nothing: next to the hull they are those of the nearest
+    /// nodes in water, up to a grid step further out.
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -62,7 +65,7 @@ pub fn run(args: Args) -> Result<()> {
     let recordings = load_recordings(path.as_deref())?;
     let source = path
         .as_ref()
-        .map_or("the shipped recordings".to_owned(), |p| {
+        .map_or("the recordings shipped with packice".to_owned(), |p| {
             format!("`{}`", p.display())
         });
     let Some(recording) = recordings
@@ -79,6 +82,14 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let depth = FieldSpec::from_scene(s).water_sampling_depth_m();
+    if (recording.below_surface_m - depth).abs() > 1e-9 {
+        bail!(
+            "{source} was sampled {} m below the surface, {}'s floes float with their centre \
+             {depth} m below it: the lines would compare two depths",
+            recording.below_surface_m,
+            s.name
+        );
+    }
     let panels = wetted_panels(&world::panel_mesh(&hull)?, hull.draft_m);
     let solution = PanelSolution::solve(panels, true);
     let samples = sample_lines(
@@ -90,7 +101,7 @@ pub fn run(args: Args) -> Result<()> {
     );
     let out = args
         .out
-        .unwrap_or_else(|| PathBuf::from(format!("flow_lines_U{speed}.csv")));
+        .unwrap_or_else(|| PathBuf::from(format!("flow_lines_U{speed:.3}.csv")));
     write_csv(&out, &samples).with_context(|| format!("writing `{}`", out.display()))?;
     println!(
         "{}: the flow recorded in {source} (scene `{}`, {:.2}-{:.2} s) against the double-body \

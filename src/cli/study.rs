@@ -32,8 +32,8 @@ pub struct Args {
     /// The setting varied: dt (time.dt_safety_factor; default values 0.1,0.2,0.4),
     /// floe_model (ice.floe_model; composite,rounded_plate), sphere_spacing
     /// (ice.composite_sphere_spacing; 0.5,1.0), field_length (ice.field.length_m; 6,9,12),
-    /// flow (flow.model; potential,recorded,still: recorded with no path is the CFD
-    /// recordings shipped with packice, for the paper's hull), region (time.region_of_influence; off,on),
+    /// flow (flow.model; potential,still; also recorded: with no path, the CFD recordings
+    /// shipped with packice, for the paper's hull), region (time.region_of_influence; off,on),
     /// pressure_gradient (ice.hydrodynamics.pressure_gradient; off,on), added_mass
     /// (ice.hydrodynamics.added_mass; off,on).
     #[arg(long, value_parser = parse_knob)]
@@ -42,7 +42,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     values: Option<Vec<String>>,
     /// The value the others are compared with [default: the finest: the smallest step or
-    /// spacing, the longest field, composite floes, the recorded CFD flow, the region of
+    /// spacing, the longest field, composite floes, the recorded CFD flow (else the potential flow), the region of
     /// influence off, the pressure gradient and the added mass on].
     #[arg(long)]
     reference: Option<String>,

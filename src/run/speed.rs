@@ -461,7 +461,7 @@ impl SpeedRunner {
             Flow::Recorded { path } => {
                 let source = match path {
                     Some(path) => format!("`{}`", path.display()),
-                    None => format!("the shipped recordings ({SHIPPED_FOLDER})"),
+                    None => format!("the recordings shipped with packice ({SHIPPED_FOLDER})"),
                 };
                 let recording = prepared.recording(speed).ok_or_else(|| {
                     Error::Setup(format!(
