@@ -11,7 +11,7 @@ use packice::fluid::panel::{PanelSolution, wetted_panels};
 use packice::fluid::sampled::RecordedHull;
 use packice::hull;
 use packice::ice_field::FieldSpec;
-use packice::run::speed::load_recordings;
+use packice::run::speed::{load_recordings, recording_at, recording_source};
 use packice::run::world;
 use packice::scene::{self, Flow};
 
@@ -63,15 +63,8 @@ pub fn run(args: Args) -> Result<()> {
         (None, _) => None,
     };
     let recordings = load_recordings(path.as_deref())?;
-    let source = path
-        .as_ref()
-        .map_or("the recordings shipped with packice".to_owned(), |p| {
-            format!("`{}`", p.display())
-        });
-    let Some(recording) = recordings
-        .iter()
-        .find(|r| (r.speed_mps - speed).abs() <= 1e-9 * speed)
-    else {
+    let source = recording_source(path.as_deref());
+    let Some(recording) = recording_at(&recordings, speed) else {
         let speeds: Vec<f64> = recordings.iter().map(|r| r.speed_mps).collect();
         bail!("no flow recorded at {speed} m/s in {source} (recorded: {speeds:?} m/s)");
     };

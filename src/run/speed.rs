@@ -145,9 +145,7 @@ impl Prepared {
 
     /// The recording made at `speed`, if there is one.
     pub fn recording(&self, speed: Real) -> Option<&Recording> {
-        self.recordings
-            .iter()
-            .find(|r| (r.speed_mps - speed).abs() <= 1e-9 * speed)
+        recording_at(&self.recordings, speed)
     }
 
     /// The speeds recorded, m/s.
@@ -201,6 +199,21 @@ fn check_replay(
         }
     }
     Ok(())
+}
+
+/// The one of `recordings` made at `speed` (m/s, to 1e-9 of it), if there is one.
+pub fn recording_at(recordings: &[Recording], speed: Real) -> Option<&Recording> {
+    recordings
+        .iter()
+        .find(|r| (r.speed_mps - speed).abs() <= 1e-9 * speed)
+}
+
+/// Where a recorded flow's recordings come from, for messages: `path`, or the shipped ones.
+pub fn recording_source(path: Option<&std::path::Path>) -> String {
+    match path {
+        Some(path) => format!("`{}`", path.display()),
+        None => format!("the recordings shipped with packice ({SHIPPED_FOLDER})"),
+    }
 }
 
 /// The recordings of a recorded flow: at `path` (see [`read_recordings`]), or the shipped
@@ -459,10 +472,7 @@ impl SpeedRunner {
                 Box::new(HullFlow::with_table(table, speed, ap_x))
             }
             Flow::Recorded { path } => {
-                let source = match path {
-                    Some(path) => format!("`{}`", path.display()),
-                    None => format!("the recordings shipped with packice ({SHIPPED_FOLDER})"),
-                };
+                let source = recording_source(path.as_deref());
                 let recording = prepared.recording(speed).ok_or_else(|| {
                     Error::Setup(format!(
                         "no flow recorded at {speed} m/s in {source} (recorded: {:?} m/s)",
