@@ -1,25 +1,36 @@
 #!/usr/bin/env bash
-# Records the open-water flow that packice ships (assets/flows/coarse): the paper's hull on
-# foam_case's coarse mesh, coupled (`packice serve`, heave and pitch free) with quick's ice
+# Records the open-water flow that packice ships (assets/flows/LEVEL): the paper's hull on
+# one of foam_case's mesh levels (coarse, refined, medium), coupled (`packice serve`, heave and pitch free) with quick's ice
 # field moved out of the ship's path (x from 15 m; the ship's bow sails from 6 m to 10 m at
 # most), at each speed, averaged over the last second of the run. One-way coupling: the flow
 # does not depend on the ice, so open water serves every field (docs/coupled.md, "The shipped
-# recordings"). About 15 minutes a speed on 2 cores.
+# recordings"). On 2 cores about 15 minutes a speed on coarse.
 #
-#   scripts/record_flows.sh [--np N] [--into DIR] [SPEED:END_TIME ...]
+#   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
+#                           [SPEED:END_TIME[:DT] ...]
 #
-# Defaults: --np 2, --into assets/flows/coarse, 1.304:3.0 0.997:3.5 0.690:4.2 0.537:3.5.
-# A speed whose recording is already in the work folder (${TMPDIR:-/tmp}/packice-record) is
-# not run again: a stopped script goes on where it was.
+# S is the sample grid's spacing in m (the scene's [flow] sample_spacing_m; default 0.1 on
+# coarse, 0.05 on refined and medium, whose cells beside the hull are 1.25-2.5 cm).
+# DT is the CFD's fixed step (default 0.01 s; refined's 1.25 cm cells at the hull want
+# 0.0075 s at 1.304 m/s for a Courant number under 0.8 there).
+# Defaults: --mesh coarse, --np 2, --into assets/flows/LEVEL, 1.304:3.0 0.997:3.5 0.690:4.2
+# 0.537:3.5. Each level runs in its own copy of foam_case in the work folder
+# (${TMPDIR:-/tmp}/packice-record/LEVEL), never in the repository's (which the tests clean);
+# a speed whose recording is already there is not run again: a stopped script goes on
+# where it was.
 set -euo pipefail
 np=2
+mesh=coarse
+spacing=
 into=
 runs=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --np) np=$2; shift 2 ;;
+    --mesh) mesh=$2; shift 2 ;;
+    --spacing) spacing=$2; shift 2 ;;
     --into) into=$2; shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
 done
@@ -28,15 +39,29 @@ done
 [ -z "$into" ] || into=$(realpath -m "$into")
 [ -z "${PACKICE:-}" ] || PACKICE=$(realpath "$PACKICE")
 cd "$(dirname "$0")/.."
-into=${into:-assets/flows/coarse}
+case "$mesh" in coarse|refined|medium) ;;
+  *) echo "error: --mesh must be coarse, refined or medium, not '$mesh'" >&2; exit 1 ;; esac
+into=${into:-assets/flows/$mesh}
+if [ -z "$spacing" ]; then
+  [ "$mesh" = coarse ] && spacing=0.1 || spacing=0.05
+fi
 packice=${PACKICE:-target/release/packice}
 [ -x "$packice" ] || { echo "error: $packice not built (cargo build --release)" >&2; exit 1; }
-work=${TMPDIR:-/tmp}/packice-record
+work=${TMPDIR:-/tmp}/packice-record/$mesh
 mkdir -p "$work" "$into"
+# The case copy keeps its mesh between speeds (Allrun remeshes only when its inputs change).
+bash coupling/Allwmake >/dev/null || { echo "error: coupling/Allwmake failed" >&2; exit 1; }
+lib=$(pwd -P)/coupling/lib/libpackiceCoupling.so
+# Only foam_case's tracked files: not a mesh or results a test left in the repository's.
+mkdir -p "$work/case"
+git ls-files -z foam_case | xargs -0 tar c | tar x -C "$work/case" --strip-components=1
 for run in "${runs[@]}"; do
   # packice names its files with the speed to 3 decimals (flow_U0.690.json).
   speed=$(printf '%.3f' "${run%%:*}")
-  end=${run##*:}
+  rest=${run#*:}
+  end=${rest%%:*}
+  dt=0.01
+  [ "$rest" = "$end" ] || dt=${rest#*:}
   record_after=$(python3 -c "print(round($end - 1.0, 6))")
   scene=$work/open_U$speed.toml
   "$packice" scene show quick | sed \
@@ -44,15 +69,16 @@ for run in "${runs[@]}"; do
     -e "s/^description = .*/description = \"quick with its ice field out of the ship's path: open water for a recording\"/" \
     -e 's/^x_start_m = 7.0/x_start_m = 15.0/' \
     -e 's/^vtk = true/vtk = false/' -e 's/^png = true/png = false/' \
-    -e "s/^model = \"potential\"/model = \"openfoam\"\nrecord_after_s = $record_after/" > "$scene"
+    -e "s/^model = \"potential\"/model = \"openfoam\"\nrecord_after_s = $record_after\nsample_spacing_m = $spacing/" > "$scene"
   grep -q '^x_start_m = 15.0' "$scene" && grep -q '^model = "openfoam"' "$scene" \
     || { echo "error: quick's scene text changed; update $0" >&2; exit 1; }
   out=$work/out_U$speed
   if [ ! -f "$out/flow_U$speed.json" ]; then
     rm -rf "$out"
-    echo "== $speed m/s to t = $end s, recorded from $record_after s ($(date -u +%T))"
-    PACKICE="$(realpath "$packice")" foam_case/Allrun --mesh coarse --scene "$scene" \
-      --speed "$speed" --end-time "$end" --np "$np" --out "$out" --timeout 600
+    echo "== $speed m/s to t = $end s (step $dt s), recorded from $record_after s ($(date -u +%T))"
+    PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
+      --mesh "$mesh" --scene "$scene" \
+      --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600
   fi
   cp "$out/flow_U$speed.json" "$into/"
   python3 - "$out/summary.json" <<'PY'

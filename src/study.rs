@@ -112,7 +112,15 @@ impl Knob {
         let mut v = self.value(value)?;
         if self == Knob::Flow {
             let mut t = toml::Table::new();
-            t.insert("model".to_owned(), v);
+            match recorded_path(value) {
+                Some(path) => {
+                    t.insert("model".to_owned(), "recorded".into());
+                    t.insert("path".to_owned(), path.into());
+                }
+                None => {
+                    t.insert("model".to_owned(), v);
+                }
+            }
             v = toml::Value::Table(t);
         }
         set_key(source, self.replaced_key(), v)
@@ -132,7 +140,8 @@ impl Knob {
 
     /// The values a named knob takes: its defaults and, for the flow, `recorded` (with no
     /// path: the CFD recordings shipped with packice, which fit the paper's hull only, so it
-    /// is tried only when asked for).
+    /// is tried only when asked for); the flow also takes `recorded:PATH`, the recordings
+    /// in the file or folder PATH (e.g. another mesh level's).
     pub fn allowed_values(self) -> &'static [&'static str] {
         match self {
             Knob::Flow => &["potential", "recorded", "still"],
@@ -176,9 +185,22 @@ impl Knob {
             }
         } else {
             let allowed = self.allowed_values();
+            if self == Knob::Flow && text.starts_with(RECORDED_AT) {
+                return match recorded_path(text) {
+                    Some(_) => Ok(toml::Value::String("recorded".to_owned())),
+                    None => Err(format!(
+                        "`{text}`: name the recordings' file or folder after `{RECORDED_AT}`"
+                    )),
+                };
+            }
             if !allowed.contains(&text) {
+                let extra = if self == Knob::Flow {
+                    format!(", or {RECORDED_AT}PATH")
+                } else {
+                    String::new()
+                };
                 return Err(format!(
-                    "`{text}` is not a value of knob {} (one of: {})",
+                    "`{text}` is not a value of knob {} (one of: {}{extra})",
                     self.name(),
                     allowed.join(", ")
                 ));
@@ -213,6 +235,32 @@ impl Knob {
             Finest::Named(name) => values.iter().position(|v| v == name).unwrap_or(0),
         })
     }
+}
+
+/// The prefix of a flow value naming recordings: `recorded:PATH`.
+const RECORDED_AT: &str = "recorded:";
+
+/// The recordings' path of a flow value `recorded:PATH` (not empty), else `None`.
+fn recorded_path(value: &str) -> Option<&str> {
+    value
+        .strip_prefix(RECORDED_AT)
+        .map(str::trim)
+        .filter(|p| !p.is_empty())
+}
+
+/// A value as a file-name part: letters, digits, `.`, `-` and `_` kept, the rest `_`
+/// (`recorded:assets/flows/refined` → `recorded_assets_flows_refined`).
+pub fn file_name_part(value: &str) -> String {
+    value
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// One run of a study: a value on one field.
@@ -555,6 +603,27 @@ mod tests {
             values[Knob::Flow.reference(&values, None).unwrap()],
             "potential"
         );
+    }
+
+    #[test]
+    fn a_flow_value_names_its_recordings() {
+        let text = "[flow]\nmodel = \"potential\"\n";
+        let t: toml::Table = Knob::Flow
+            .apply(text, "recorded:assets/flows/refined")
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
+        assert_eq!(t["flow"]["path"].as_str(), Some("assets/flows/refined"));
+        assert!(Knob::Flow.value("recorded:").is_err());
+        assert!(Knob::Flow.value("recorded:  ").is_err());
+        assert_eq!(
+            file_name_part("recorded:assets/flows/refined"),
+            "recorded_assets_flows_refined"
+        );
+        // `recorded` stays the reference beside a level's recordings.
+        let values = strings(&["potential", "recorded:a", "recorded"]);
+        assert_eq!(Knob::Flow.reference(&values, None).unwrap(), 2);
     }
 
     #[test]

@@ -14,8 +14,8 @@ use plotters::prelude::*;
 
 use packice::math::Real;
 use packice::output::font;
-use packice::run::speed::{Prepared, SpeedRunner};
-use packice::scene::{self, LoadedScene};
+use packice::run::speed::{Prepared, SpeedRunner, recordings_fingerprint};
+use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, Study, StudyRun};
 
 use super::run::{create_buffered, on_ctrl_c, scene_parts};
@@ -33,7 +33,8 @@ pub struct Args {
     /// floe_model (ice.floe_model; composite,rounded_plate), sphere_spacing
     /// (ice.composite_sphere_spacing; 0.5,1.0), field_length (ice.field.length_m; 6,9,12),
     /// flow (flow.model; potential,still; also recorded: with no path, the CFD recordings
-    /// shipped with packice, for the paper's hull), region (time.region_of_influence; off,on),
+    /// shipped with packice, for the paper's hull; and recorded:PATH, the recordings in the
+    /// file or folder PATH, e.g. another mesh level's), region (time.region_of_influence; off,on),
     /// pressure_gradient (ice.hydrodynamics.pressure_gradient; off,on), added_mass
     /// (ice.hydrodynamics.added_mass; off,on).
     #[arg(long, value_parser = parse_knob)]
@@ -42,8 +43,9 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     values: Option<Vec<String>>,
     /// The value the others are compared with [default: the finest: the smallest step or
-    /// spacing, the longest field, composite floes, the recorded CFD flow (else the potential flow), the region of
-    /// influence off, the pressure gradient and the added mass on].
+    /// spacing, the longest field, composite floes, the shipped CFD recordings (else the
+    /// potential flow), the region of influence off, the pressure gradient and the added
+    /// mass on].
     #[arg(long)]
     reference: Option<String>,
     /// The fields: one run per value and seed.
@@ -137,10 +139,14 @@ pub fn run(args: Args) -> Result<()> {
         let text = knob
             .apply(&base.source, value)
             .map_err(anyhow::Error::msg)?;
-        let loaded = scene::parse(&text, base.origin.clone())
+        let mut loaded = scene::parse(&text, base.origin.clone())
             .with_context(|| format!("the scene with {} = {value}", knob.key()))?;
+        let text = with_flow_fingerprint(text, &loaded.scene.flow)
+            .with_context(|| format!("the scene with {} = {value}", knob.key()))?;
+        loaded.source = text.clone();
+        let name = study::file_name_part(value);
         for &seed in &args.seeds {
-            let path = results_dir.join(format!("{}={value}_seed{seed}.json", knob.name()));
+            let path = results_dir.join(format!("{}={name}_seed{seed}.json", knob.name()));
             match saved(&path, &text, speed, duration) {
                 Some(r) => runs.push(r),
                 None => {
@@ -230,6 +236,19 @@ pub fn run(args: Args) -> Result<()> {
     pareto(&s, &out.join("pareto.svg"), &out.join("pareto.png"))?;
     print!("{table}");
     Ok(())
+}
+
+/// The scene text with, for a recorded flow, a last comment line holding its recordings'
+/// fingerprint: the text is the key of a saved run, and the recordings at a path may change.
+fn with_flow_fingerprint(mut text: String, flow: &Flow) -> Result<String> {
+    if let Flow::Recorded { path } = flow {
+        let print = recordings_fingerprint(path.as_deref())?;
+        if !text.ends_with('\n') {
+            text.push('\n');
+        }
+        text.push_str(&format!("# packice study: recordings {print}\n"));
+    }
+    Ok(text)
 }
 
 /// A saved run for this scene text, speed and duration, if there is one.

@@ -42,3 +42,8 @@ pub fn shipped_recordings() -> Result<Vec<Recording>> {
         .map(|s| Recording::parse(s.text, &format!("{SHIPPED_FOLDER}/{}", s.file)))
         .collect()
 }
+
+/// The shipped recordings' file names and texts, in name order.
+pub fn shipped_texts() -> impl Iterator<Item = (&'static str, &'static str)> {
+    SHIPPED.iter().map(|s| (s.file, s.text))
+}
