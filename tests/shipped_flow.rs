@@ -100,3 +100,26 @@ fn quick_replays_the_shipped_flow_with_no_path_and_no_openfoam() {
         .unwrap();
     assert_succeeded(&out);
 }
+
+#[test]
+fn a_gzipped_recording_reads_as_its_json() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let plain = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/flows/coarse/flow_U1.304.json");
+    let text = std::fs::read(&plain).unwrap();
+    let gz = dir.path().join("flow_U1.304.json.gz");
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::best());
+    e.write_all(&text).unwrap();
+    std::fs::write(&gz, e.finish().unwrap()).unwrap();
+    let a = packice::fluid::sampled::Recording::read(&plain).unwrap();
+    let b = packice::fluid::sampled::Recording::read(&gz).unwrap();
+    assert_eq!(a, b);
+    // A folder of .json.gz files is a folder of recordings.
+    let all = packice::run::speed::load_recordings(Some(dir.path())).unwrap();
+    assert_eq!(all, vec![a]);
+    // A corrupt one is refused with its path.
+    std::fs::write(&gz, b"not gzip").unwrap();
+    let e = packice::fluid::sampled::Recording::read(&gz).unwrap_err();
+    assert!(e.to_string().contains("flow_U1.304.json.gz"), "{e}");
+}

@@ -221,9 +221,25 @@ pub struct Recording {
 
 impl Recording {
     /// Reads a recording and checks that it is one.
+    /// A file ending in `.gz` is read through gzip.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io("reading", path, e))?;
-        Recording::parse(&text, &format!("`{}`", path.display()))
+        let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+        let origin = format!("`{}`", path.display());
+        let text = if path.extension().is_some_and(|e| e == "gz") {
+            gunzip(&bytes).map_err(|e| Error::io("decompressing", path, e))?
+        } else {
+            String::from_utf8(bytes).map_err(|e| {
+                Error::Setup(format!("{origin} is not a packice flow recording: {e}"))
+            })?
+        };
+        Recording::parse(&text, &origin)
+    }
+
+    /// A recording from its gzip-compressed JSON `bytes` (a `.json.gz` file's), checked.
+    pub fn parse_gzip(bytes: &[u8], origin: &str) -> Result<Self> {
+        let text = gunzip(bytes)
+            .map_err(|e| Error::Setup(format!("{origin} does not decompress: {e}")))?;
+        Recording::parse(&text, origin)
     }
 
     /// A recording from its JSON `text`, checked; `origin` names it in the messages.
@@ -371,6 +387,14 @@ impl FlowRecorder {
             surface_z: means.iter().map(|m| m.map(|(_, z)| z)).collect(),
         }
     }
+}
+
+/// The UTF-8 text of gzip-compressed `bytes`.
+fn gunzip(bytes: &[u8]) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(bytes).read_to_string(&mut text)?;
+    Ok(text)
 }
 
 #[cfg(test)]

@@ -273,7 +273,8 @@ fn read_recordings(path: &std::path::Path) -> Result<Vec<Recording>> {
         .collect()
 }
 
-/// The file `path`, or the `flow_U*.json` files of the folder `path` in name order.
+/// The file `path`, or the `flow_U*.json` and `flow_U*.json.gz` files of the folder `path`
+/// in name order.
 fn recording_files(path: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
     if !path.is_dir() {
         return Ok(vec![path.to_path_buf()]);
@@ -282,15 +283,15 @@ fn recording_files(path: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
         .map_err(|e| Error::io("reading", path, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("flow_U") && n.ends_with(".json"))
+            p.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
+                n.starts_with("flow_U") && (n.ends_with(".json") || n.ends_with(".json.gz"))
+            })
         })
         .collect();
     files.sort();
     if files.is_empty() {
         return Err(Error::Setup(format!(
-            "the folder `{}` holds no flow recording (flow_U<speed>.json)",
+            "the folder `{}` holds no flow recording (flow_U<speed>.json or .json.gz)",
             path.display()
         )));
     }
