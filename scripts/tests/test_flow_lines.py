@@ -45,3 +45,21 @@ def test_side_means_fore_and_aft(tmp_path):
         assert by[key][0] == n
         assert abs(by[key][1] - cfd) < 1e-12
         assert abs(by[key][2] + 0.05) < 1e-12
+
+
+def test_displacement_thickness_by_hand():
+    # Side means per line: CFD - panel excess 0.5, 0.2, 0.1, 0.0 at 2, 5, 10, 20 cm; with 1 at
+    # the wall the trapezoid gives 0.02*0.75 + 0.03*0.35 + 0.05*0.15 + 0.10*0.05 = 0.038 m.
+    table = []
+    for (line, _), e in zip(flow_lines.OFFSETS, [0.5, 0.2, 0.1, 0.0]):
+        for half in ("fore", "aft"):
+            table.append((line, half, 3, e - 0.1, -0.1, 0.0))
+    out = {h: v for h, *v in flow_lines.displacement_thickness(table, 4.0, 2.0, 1.304)}
+    cfd, plate, exact = out["fore"]
+    assert abs(cfd - 0.038) < 1e-12
+    # The flat plate with u = 0 at every line: only the wall's panel, 0.02 * 0.5.
+    assert abs(plate - 0.01) < 1e-12
+    # Fore: 1 m from the stem (the fore half's middle), delta/8.
+    x = 1.0
+    assert abs(exact - 0.37 * x * (1.304 * x / flow_lines.NU) ** -0.2 / 8) < 1e-12
+    assert out["aft"][2] > exact
