@@ -112,14 +112,15 @@ impl Knob {
         let mut v = self.value(value)?;
         if self == Knob::Flow {
             let mut t = toml::Table::new();
-            match recorded_path(value) {
-                Some(path) => {
-                    t.insert("model".to_owned(), "recorded".into());
-                    t.insert("path".to_owned(), path.into());
-                }
-                None => {
-                    t.insert("model".to_owned(), v);
-                }
+            // `recorded` keeps a recorded scene's own recordings (as `flow-lines` does).
+            let path = match recorded_path(value) {
+                Some(path) => Some(path.to_owned()),
+                None if value == "recorded" => own_recordings(source),
+                None => None,
+            };
+            t.insert("model".to_owned(), v);
+            if let Some(path) = path {
+                t.insert("path".to_owned(), path.into());
             }
             v = toml::Value::Table(t);
         }
@@ -246,6 +247,15 @@ fn recorded_path(value: &str) -> Option<&str> {
         .strip_prefix(RECORDED_AT)
         .map(str::trim)
         .filter(|p| !p.is_empty())
+}
+
+/// The `path` of the scene text's `[flow]` table where its model is `recorded`.
+fn own_recordings(source: &str) -> Option<String> {
+    let table: toml::Table = source.parse().ok()?;
+    let flow = table.get("flow")?.as_table()?;
+    (flow.get("model")?.as_str()? == "recorded")
+        .then(|| flow.get("path")?.as_str().map(str::to_owned))
+        .flatten()
 }
 
 /// A value as a file-name part: letters, digits, `.`, `-` and `_` kept, the rest `_`
@@ -589,8 +599,18 @@ mod tests {
         let t: toml::Table = Knob::Flow.apply(text, "still").unwrap().parse().unwrap();
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
         assert_eq!(t["flow"]["model"].as_str(), Some("still"));
-        // A recorded flow with no path: the shipped recordings, the reference where tried.
+        // `recorded` keeps a recorded scene's own recordings; in another scene it is the
+        // shipped ones (no path), the reference where tried.
         let t: toml::Table = Knob::Flow.apply(text, "recorded").unwrap().parse().unwrap();
+        assert_eq!(t["flow"].as_table().unwrap().len(), 2);
+        assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
+        assert_eq!(t["flow"]["path"].as_str(), Some("x"));
+        let potential = "[flow]\nmodel = \"potential\"\n";
+        let t: toml::Table = Knob::Flow
+            .apply(potential, "recorded")
+            .unwrap()
+            .parse()
+            .unwrap();
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
         assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
         let values = strings(Knob::Flow.allowed_values());
