@@ -191,9 +191,12 @@ pub fn run(args: Args) -> Result<()> {
                         Ok(pool) => pool.install(|| one_run(job, speed, duration)),
                         Err(e) => Err(anyhow::anyhow!("setting up the thread pool: {e}")),
                     };
+                    let mut made = made.lock().expect("no panics");
                     if let Ok(r) = &r {
+                        let done = made.len() + 1;
                         println!(
-                            "  {} = {}, seed {}: ice R {} in {:.0} s",
+                            "  [{done}/{}] {} = {}, seed {}: ice R {} in {:.0} s{}",
+                            jobs.len(),
                             knob.name(),
                             r.value,
                             r.seed,
@@ -201,10 +204,11 @@ pub fn run(args: Args) -> Result<()> {
                                 "{:.2} ± {:.2} N",
                                 m.mean, m.ci95
                             )),
-                            r.wall_s
+                            r.wall_s,
+                            time_left(&made, r.wall_s, jobs.len() - done, lanes)
                         );
                     }
-                    made.lock().expect("no panics").push(r);
+                    made.push(r);
                 }
             });
         }
@@ -236,6 +240,26 @@ pub fn run(args: Args) -> Result<()> {
     pareto(&s, &out.join("pareto.svg"), &out.join("pareto.png"))?;
     print!("{table}");
     Ok(())
+}
+
+/// "; about T left" for `left` runs still to make on `lanes` lanes at the mean wall time of
+/// the runs made so far (`made` and the one of `wall_s`), or nothing when none are left.
+fn time_left(made: &[Result<StudyRun>], wall_s: Real, left: usize, lanes: usize) -> String {
+    if left == 0 {
+        return String::new();
+    }
+    let walls: Vec<Real> = made
+        .iter()
+        .filter_map(|r| r.as_ref().ok().map(|r| r.wall_s))
+        .chain([wall_s])
+        .collect();
+    let mean = walls.iter().sum::<Real>() / walls.len() as Real;
+    let seconds = mean * left.div_ceil(lanes) as Real;
+    if seconds < 120.0 {
+        format!("; about {seconds:.0} s left")
+    } else {
+        format!("; about {:.0} min left", seconds / 60.0)
+    }
 }
 
 /// The scene text with, for a recorded flow, a last comment line holding its recordings'
