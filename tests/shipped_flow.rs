@@ -10,7 +10,7 @@
 mod common;
 use common::*;
 
-use packice::fluid::sampled::RecordedHull;
+use packice::fluid::sampled::{RecordedHull, Recording};
 use packice::fluid::shipped::shipped_recordings;
 use packice::ice_field::FieldSpec;
 
@@ -29,35 +29,62 @@ fn the_shipped_recordings_fit_the_paper_ship_and_hold_its_flow() {
             assert!(r.mirrored, "a half-tank recording");
         }
     }
-    let mut bow_wave = Vec::new();
-    for r in &recordings {
-        let field = r.field();
-        let u = r.speed_mps;
-        // The grid has a row on the centreline; 5 cm ahead of the stem (x = 4.82 m from the
-        // AP), on it.
-        let ahead = field.at(4.87, 0.0).expect("sampled ahead of the stem");
-        assert!(
-            ahead.velocity.x > 0.05 * u,
-            "{u} m/s: the water ahead of the stem is pushed forwards: {ahead:?}"
-        );
-        assert!(ahead.surface_z > 0.0, "{u} m/s: the bow wave: {ahead:?}");
-        bow_wave.push(ahead.surface_z);
-        // The grid's outer row, about 1.5 m off the hull's side: water nearly at rest.
-        let (y_out, x_mid) = (r.grid.y0 + (r.grid.ny - 1) as f64 * r.grid.step - 1e-9, 2.4);
-        let side = field.at(x_mid, y_out).expect("sampled at the side");
-        assert!(
-            side.velocity.xy().norm() < 0.1 * u,
-            "{u} m/s: the water 1.5 m off the side: {side:?}"
-        );
-        // Mirrored: the same water on either side, v reversed.
-        let (port, starboard) = (field.at(3.0, 0.5).unwrap(), field.at(3.0, -0.5).unwrap());
-        assert_eq!(port.velocity.x, starboard.velocity.x);
-        assert_eq!(port.velocity.y, -starboard.velocity.y);
-    }
+    let bow_wave: Vec<f64> = recordings.iter().map(holds_a_ships_flow).collect();
     assert!(
         bow_wave[3] > bow_wave[0],
         "the bow wave grows with speed: {bow_wave:?} m"
     );
+}
+
+/// Checks that `r` holds the flow a ship makes; returns the bow wave's height 5 cm ahead of
+/// the stem, m.
+fn holds_a_ships_flow(r: &Recording) -> f64 {
+    let field = r.field();
+    let u = r.speed_mps;
+    // The grid has a row on the centreline; 5 cm ahead of the stem (x = 4.82 m from the AP),
+    // on it.
+    let ahead = field.at(4.87, 0.0).expect("sampled ahead of the stem");
+    assert!(
+        ahead.velocity.x > 0.05 * u,
+        "{u} m/s: the water ahead of the stem is pushed forwards: {ahead:?}"
+    );
+    assert!(ahead.surface_z > 0.0, "{u} m/s: the bow wave: {ahead:?}");
+    // The grid's outer row, about 1.5 m off the hull's side: water nearly at rest.
+    let (y_out, x_mid) = (r.grid.y0 + (r.grid.ny - 1) as f64 * r.grid.step - 1e-9, 2.4);
+    let side = field.at(x_mid, y_out).expect("sampled at the side");
+    assert!(
+        side.velocity.xy().norm() < 0.1 * u,
+        "{u} m/s: the water 1.5 m off the side: {side:?}"
+    );
+    // Mirrored: the same water on either side, v reversed.
+    let (port, starboard) = (field.at(3.0, 0.5).unwrap(), field.at(3.0, -0.5).unwrap());
+    assert_eq!(port.velocity.x, starboard.velocity.x);
+    assert_eq!(port.velocity.y, -starboard.velocity.y);
+    ahead.surface_z
+}
+
+#[test]
+fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
+    // assets/flows/refined: foam_case's refined level, sampled every 5 cm, gzipped; not
+    // embedded, replayed with `[flow] path` or `study --knob flow --values recorded:...`.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/flows/refined");
+    let recordings = packice::run::speed::load_recordings(Some(&dir)).unwrap();
+    assert!(!recordings.is_empty());
+    let loaded = packice::scene::load("quick").unwrap();
+    let hull = packice::hull::from_scene(&loaded).unwrap().unwrap();
+    let depth = FieldSpec::from_scene(&loaded.scene).water_sampling_depth_m();
+    for r in &recordings {
+        assert!(
+            [0.537, 0.690, 0.997, 1.304].contains(&r.speed_mps),
+            "{}",
+            r.speed_mps
+        );
+        assert_eq!(r.hull.mismatch(&RecordedHull::of(&hull)), None);
+        assert!((r.below_surface_m - depth).abs() < 1e-12);
+        assert!(r.mirrored);
+        assert_eq!(r.grid.step, 0.05);
+        holds_a_ships_flow(r);
+    }
 }
 
 #[test]
