@@ -342,8 +342,16 @@ fn interval(m: Option<packice::stats::MeanWithInterval>) -> String {
 
 /// The printed table (also the body of `study.md`).
 fn table(s: &Study) -> String {
+    // The first column as wide as the longest value (a recorded:PATH value is long).
+    let w = s
+        .rows
+        .iter()
+        .map(|r| r.value.chars().count())
+        .chain([s.knob.name().len(), 14])
+        .max()
+        .unwrap_or(14);
     let mut t = format!(
-        "{:<14} {:>7}  {:>18}  {:>22}  {:>9}  {:>10}\n",
+        "{:<w$} {:>7}  {:>18}  {:>22}  {:>9}  {:>10}\n",
         s.knob.name(),
         "fields",
         "ice R (N, 95 %)",
@@ -353,7 +361,7 @@ fn table(s: &Study) -> String {
     );
     for r in &s.rows {
         t += &format!(
-            "{:<14} {:>7}  {:>18}  {:>22}  {:>9}  {:>10.1}\n",
+            "{:<w$} {:>7}  {:>18}  {:>22}  {:>9}  {:>10.1}\n",
             r.value,
             r.seeds.len(),
             interval(r.ice_resistance_n),
