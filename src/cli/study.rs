@@ -33,8 +33,9 @@ pub struct Args {
     /// floe_model (ice.floe_model; composite,rounded_plate), sphere_spacing
     /// (ice.composite_sphere_spacing; 0.5,1.0), field_length (ice.field.length_m; 6,9,12),
     /// flow (flow.model; potential,still; also recorded: a recorded scene's own recordings,
-    /// else the CFD recordings shipped with packice, for the paper's hull; and recorded:PATH, the recordings in the
-    /// file or folder PATH, e.g. another mesh level's), region (time.region_of_influence; off,on),
+    /// else the CFD recordings shipped with packice, for the paper's hull; and
+    /// recorded:PATH, the recordings in the file or folder PATH, e.g. another mesh level's),
+    /// region (time.region_of_influence; off,on),
     /// pressure_gradient (ice.hydrodynamics.pressure_gradient; off,on), added_mass
     /// (ice.hydrodynamics.added_mass; off,on).
     #[arg(long, value_parser = parse_knob)]
