@@ -12,7 +12,7 @@
 # S is the sample grid's spacing in m (the scene's [flow] sample_spacing_m; default 0.1 on
 # coarse, 0.05 on refined and medium, whose cells beside the hull are 1.25-2.5 cm).
 # DT is the CFD's fixed step (default 0.01 s; refined's 1.25 cm cells at the hull want
-# 0.0075 s at 1.304 m/s for a Courant number under 0.8 there).
+# 0.0075 s at 1.304 m/s: the interface's Courant number reached 0.98 there).
 # Defaults: --mesh coarse, --np 2, --into assets/flows/LEVEL, 1.304:3.0 0.997:3.5 0.690:4.2
 # 0.537:3.5. Each level runs in its own copy of foam_case in the work folder
 # (${TMPDIR:-/tmp}/packice-record/LEVEL), never in the repository's (which the tests clean);
