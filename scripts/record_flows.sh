@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Records the open-water flow that packice ships (assets/flows/LEVEL): the paper's hull on
-# one of foam_case's mesh levels (coarse, refined, medium), coupled (`packice serve`, heave and pitch free) with quick's ice
+# one of foam_case's mesh levels (coarse, refined, medium), coupled (`packice serve`, heave
+# and pitch free) with quick's ice
 # field moved out of the ship's path (x from 15 m; the ship's bow sails from 6 m to 10 m at
 # most), at each speed, averaged over the last second of the run. One-way coupling: the flow
 # does not depend on the ice, so open water serves every field (docs/coupled.md, "The shipped
@@ -30,7 +31,7 @@ while [ $# -gt 0 ]; do
     --mesh) mesh=$2; shift 2 ;;
     --spacing) spacing=$2; shift 2 ;;
     --into) into=$2; shift 2 ;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
 done
