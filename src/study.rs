@@ -593,24 +593,25 @@ mod tests {
         assert!(s.richardson_note.unwrap().contains("within their 95 %"));
     }
 
+    /// The scene text `source` with the flow knob at `value`, parsed.
+    fn flow_table(source: &str, value: &str) -> toml::Table {
+        Knob::Flow.apply(source, value).unwrap().parse().unwrap()
+    }
+
     #[test]
     fn the_flow_replaces_the_whole_table() {
         let text = "[flow]\nmodel = \"recorded\"\npath = \"x\"\n";
-        let t: toml::Table = Knob::Flow.apply(text, "still").unwrap().parse().unwrap();
+        let t = flow_table(text, "still");
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
         assert_eq!(t["flow"]["model"].as_str(), Some("still"));
         // `recorded` keeps a recorded scene's own recordings; in another scene it is the
         // shipped ones (no path), the reference where tried.
-        let t: toml::Table = Knob::Flow.apply(text, "recorded").unwrap().parse().unwrap();
+        let t = flow_table(text, "recorded");
         assert_eq!(t["flow"].as_table().unwrap().len(), 2);
         assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
         assert_eq!(t["flow"]["path"].as_str(), Some("x"));
         let potential = "[flow]\nmodel = \"potential\"\n";
-        let t: toml::Table = Knob::Flow
-            .apply(potential, "recorded")
-            .unwrap()
-            .parse()
-            .unwrap();
+        let t = flow_table(potential, "recorded");
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
         assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
         let values = strings(Knob::Flow.allowed_values());
@@ -628,11 +629,7 @@ mod tests {
     #[test]
     fn a_flow_value_names_its_recordings() {
         let text = "[flow]\nmodel = \"potential\"\n";
-        let t: toml::Table = Knob::Flow
-            .apply(text, "recorded:assets/flows/refined")
-            .unwrap()
-            .parse()
-            .unwrap();
+        let t = flow_table(text, "recorded:assets/flows/refined");
         assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
         assert_eq!(t["flow"]["path"].as_str(), Some("assets/flows/refined"));
         assert!(Knob::Flow.value("recorded:").is_err());
