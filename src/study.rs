@@ -273,6 +273,17 @@ pub fn file_name_part(value: &str) -> String {
         .collect()
 }
 
+/// Two values of `values` (the same one given twice, or two that differ) that share a
+/// [`file_name_part`]: their saved runs would overwrite each other.
+pub fn file_name_clash(values: &[String]) -> Option<(&str, &str)> {
+    values.iter().enumerate().find_map(|(i, a)| {
+        values[i + 1..]
+            .iter()
+            .find(|b| file_name_part(a) == file_name_part(b))
+            .map(|b| (a.as_str(), b.as_str()))
+    })
+}
+
 /// One run of a study: a value on one field.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct StudyRun {
@@ -637,6 +648,19 @@ mod tests {
         assert_eq!(
             file_name_part("recorded:assets/flows/refined"),
             "recorded_assets_flows_refined"
+        );
+        let clash = strings(&["potential", "recorded:a/b", "recorded:a_b"]);
+        assert_eq!(
+            file_name_clash(&clash),
+            Some(("recorded:a/b", "recorded:a_b"))
+        );
+        assert_eq!(
+            file_name_clash(&strings(&["recorded:a/b", "recorded:a"])),
+            None
+        );
+        assert_eq!(
+            file_name_clash(&strings(&["a", "b", "a"])),
+            Some(("a", "a"))
         );
         // `recorded` stays the reference beside a level's recordings.
         let values = strings(&["potential", "recorded:a", "recorded"]);

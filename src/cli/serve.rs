@@ -358,7 +358,7 @@ fn write_cfd_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
     let mut w = create_buffered(path)?;
     writeln!(
         w,
-        "t_s,dt_s,fx_pressure_n,fy_pressure_n,fz_pressure_n,fx_viscous_n,fy_viscous_n,fz_viscous_n,mx_g_nm,my_g_nm,mz_g_nm,surge_mps,hull_centroid_x_m,hull_centroid_y_m,hull_centroid_z_m,wait_s,dem_s,dem_steps,answer_s,nodes_asked,nodes_no_velocity,nodes_no_surface,nodes_not_water,nodes_used,max_extra_depth_m"
+        "t_s,dt_s,fx_pressure_n,fy_pressure_n,fz_pressure_n,fx_viscous_n,fy_viscous_n,fz_viscous_n,mx_g_nm,my_g_nm,mz_g_nm,surge_mps,hull_centroid_x_m,hull_centroid_y_m,hull_centroid_z_m,wait_s,dem_s,dem_steps,answer_s,nodes_asked,nodes_no_velocity,nodes_no_surface,nodes_unbracketed,nodes_not_water,nodes_used,max_extra_depth_m"
     )?;
     for x in &c.cfd_log {
         let [px, py, pz] = x.pressure_n;
@@ -371,7 +371,7 @@ fn write_cfd_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
             });
         writeln!(
             w,
-            "{},{},{px},{py},{pz},{vx},{vy},{vz},{mx},{my},{mz},{},{cx},{cy},{cz},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{px},{py},{pz},{vx},{vy},{vz},{mx},{my},{mz},{},{cx},{cy},{cz},{},{},{},{},{},{},{},{},{},{},{}",
             x.t_s,
             x.dt_s,
             x.surge_mps,
@@ -382,6 +382,7 @@ fn write_cfd_log(path: &Path, c: &CoupledSpeed) -> Result<()> {
             x.samples.asked,
             x.samples.no_velocity,
             x.samples.no_surface,
+            x.samples.unbracketed,
             x.samples.not_water,
             x.samples.used,
             x.samples.max_extra_depth_m

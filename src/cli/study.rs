@@ -114,6 +114,16 @@ pub fn run(args: Args) -> Result<()> {
     if values.len() < 2 {
         bail!("--values: a study needs at least two values");
     }
+    if let Some((a, b)) = study::file_name_clash(&values) {
+        if a == b {
+            bail!("--values: `{a}` is given twice");
+        }
+        bail!(
+            "--values: `{a}` and `{b}` would save their runs under one file name ({}): \
+             name one of them otherwise (e.g. another path to the same folder)",
+            study::file_name_part(a)
+        );
+    }
     if args.seeds.is_empty() {
         bail!("--seeds: no seed given");
     }

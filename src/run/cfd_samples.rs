@@ -12,6 +12,13 @@
 //!   over a cell or two: where alpha.water at the point is below [`MIN_WATER_ALPHA`] the
 //!   sample is not used and the node's point goes one surface-probe spacing deeper from then
 //!   on, until it is in water (at most to the bottom of the surface probes).
+//! - **The surface must be found.** The CFD reports the surface at the top of its probes when
+//!   every probe it found was water, and at the bottom when every one was air
+//!   (`coupling/PROTOCOL.md`): that is a bound, not a height. Beside the hull it is what a
+//!   column whose upper probes fall inside the hull's flare gives (water up to the hull, no
+//!   crossing), and a bound read as a height puts a wall of water beside a trough, a slope of
+//!   1-1.5 that pushes the floes through the pressure-gradient and added-mass forces. Such a
+//!   node is counted (`unbracketed`) and its sample not used; it keeps its last usable one.
 //! - **A node's sample** is used when its velocity and surface height are finite and the
 //!   point is in water; a node without a usable sample this step keeps its last usable one
 //!   (the flow is steady in the ship's frame once the start is over), and has none before
@@ -40,8 +47,11 @@ pub struct SampleLayout {
     pub below_surface_m: Real,
     /// How much deeper a node's point goes after a sample out of the water, m.
     pub lower_step_m: Real,
-    /// The deepest a point may go below the calm level, m.
+    /// The deepest a point may go below the calm level (the lowest surface probe), m.
     pub deepest_z_m: Real,
+    /// The highest surface probe, m: a surface reported there (or at the lowest) was not
+    /// bracketed by the probes.
+    pub highest_z_m: Real,
     /// Grid index of each node asked for, in the order of the points.
     asked: Vec<usize>,
     /// Per node asked: the surface height last reported, m.
@@ -63,6 +73,10 @@ pub struct SampleCounts {
     pub no_velocity: usize,
     /// Nodes with a velocity but no surface height (no alpha field, no crossing found).
     pub no_surface: usize,
+    /// Nodes whose surface the probes did not bracket (reported at the top or the bottom of
+    /// the probes: all water or all air).
+    #[serde(default)]
+    pub unbracketed: usize,
     /// Nodes sampled whose point was not in water (alpha.water below [`MIN_WATER_ALPHA`]).
     pub not_water: usize,
     /// Nodes whose sample is used this step.
@@ -72,9 +86,9 @@ pub struct SampleCounts {
 }
 
 impl SampleCounts {
-    /// Nodes that came back with a velocity and a surface height.
+    /// Nodes that came back with a velocity and a surface height the probes bracketed.
     pub fn sampled(&self) -> usize {
-        self.asked - self.no_velocity - self.no_surface
+        self.asked - self.no_velocity - self.no_surface - self.unbracketed
     }
 }
 
@@ -85,7 +99,7 @@ impl SampleLayout {
         mirrored: bool,
         below_surface_m: Real,
         lower_step_m: Real,
-        deepest_z_m: Real,
+        (deepest_z_m, highest_z_m): (Real, Real),
     ) -> Self {
         let asked: Vec<usize> = (0..grid.len())
             .filter(|&k| !mirrored || grid.node(k).1 >= 0.0)
@@ -97,6 +111,7 @@ impl SampleLayout {
             below_surface_m,
             lower_step_m,
             deepest_z_m,
+            highest_z_m,
             asked,
             surface: vec![0.0; n],
             extra: vec![0.0; n],
@@ -110,6 +125,12 @@ impl SampleLayout {
     /// names the wrong phase gives surface heights, but never water).
     pub fn lowering_steps(&self) -> usize {
         ((self.below_surface_m + self.surface_room()) / self.lower_step_m).ceil() as usize + 1
+    }
+
+    /// Whether a reported surface height lies strictly inside the probes' range.
+    fn bracketed(&self, z: Real) -> bool {
+        let tol = 1e-9 * (self.highest_z_m - self.deepest_z_m).abs().max(1.0);
+        z > self.deepest_z_m + tol && z < self.highest_z_m - tol
     }
 
     fn surface_room(&self) -> Real {
@@ -180,6 +201,8 @@ impl SampleLayout {
                 counts.no_velocity += 1;
             } else if !zk.is_finite() {
                 counts.no_surface += 1;
+            } else if !self.bracketed(zk) {
+                counts.unbracketed += 1;
             } else {
                 self.surface[i] = zk;
                 // (NaN alpha is not water either.)
@@ -212,11 +235,16 @@ impl SampleLayout {
                  flow.min_sampled_fraction = {min_fraction}: {} had no velocity (in no \
                  calculated cell: outside the mesh or inside the hull), {} a velocity but no \
                  surface height (is `alpha.water` written, and named in the function \
-                 object's `alpha` entry?), {} were not in water (alpha < {MIN_WATER_ALPHA})",
+                 object's `alpha` entry?), {} a surface outside the probes (all water or all \
+                 air between z = {} and {} m: is flow.surface_range_m too small?), {} were \
+                 not in water (alpha < {MIN_WATER_ALPHA})",
                 counts.asked,
                 100.0 * sampled as Real / counts.asked.max(1) as Real,
                 counts.no_velocity,
                 counts.no_surface,
+                counts.unbracketed,
+                self.deepest_z_m,
+                self.highest_z_m,
                 counts.not_water
             ));
         }
@@ -265,7 +293,7 @@ mod tests {
         let grid = quick_grid();
         let centre = (0..grid.len()).filter(|&k| grid.node(k).1 == 0.0).count();
         assert_eq!(centre, grid.nx, "a whole row at y = 0 exactly");
-        let mut layout = SampleLayout::new(grid, true, 0.0083, 0.01, -0.1);
+        let mut layout = SampleLayout::new(grid, true, 0.0083, 0.01, (-0.1, 0.1));
         let (v, z, a) = answer(&layout);
         let (field, counts) = layout
             .read(&v, &z, &a, Vector2::zeros(), 0.5)
@@ -315,7 +343,7 @@ mod tests {
     #[test]
     fn points_follow_the_surface_and_go_deeper_where_the_water_is_mixed() {
         let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
-        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, -0.05);
+        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
         let n = layout.len();
         assert_eq!(n, 9);
         // Before any step: the floes' depth below the calm level.
@@ -363,7 +391,7 @@ mod tests {
     #[test]
     fn samples_that_are_never_in_water_stop_the_run_once_every_point_could_be_lowered() {
         let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
-        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, -0.05);
+        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
         let n = layout.len();
         let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; n]);
         let z = NamedArray::scalars("surface_z", vec![0.0; n]);
@@ -382,7 +410,7 @@ mod tests {
     #[test]
     fn a_step_without_surface_heights_is_refused_with_its_cause() {
         let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
-        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, -0.05);
+        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
         let n = layout.len();
         let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; n]);
         let z = NamedArray::scalars("surface_z", vec![Real::NAN; n]);
@@ -393,5 +421,46 @@ mod tests {
             "{why}"
         );
         assert!(why.contains("9 a velocity but no surface height"), "{why}");
+    }
+
+    #[test]
+    fn a_surface_at_the_end_of_the_probes_is_a_bound_and_its_sample_is_not_used() {
+        // Node 4 beside the hull: its upper probes inside the hull, every probe found is
+        // water, and the CFD reports the top of the probes (`coupling/PROTOCOL.md`).
+        let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
+        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
+        let n = layout.len();
+        let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; n]);
+        let a = NamedArray::scalars("alpha", vec![1.0; n]);
+        let mut heights = vec![0.004; n];
+        heights[4] = 0.05;
+        heights[7] = -0.05;
+        let z = NamedArray::scalars("surface_z", heights.clone());
+        let (field, counts) = layout.read(&v, &z, &a, Vector2::zeros(), 0.5).unwrap();
+        assert_eq!(
+            (counts.used, counts.unbracketed, counts.sampled()),
+            (7, 2, 7)
+        );
+        assert_eq!(field.surface_z[4], None, "a bound is not a surface height");
+        assert_eq!(field.surface_z[7], None);
+        // Its point stays where it was (the calm level's floes' depth).
+        assert_eq!(layout.points(Vector2::zeros())[4][2], -0.008);
+        // A later step that finds the crossing is used, and a bound after it does not
+        // replace it.
+        heights[4] = 0.03;
+        let z = NamedArray::scalars("surface_z", heights.clone());
+        let (field, _) = layout.read(&v, &z, &a, Vector2::zeros(), 0.5).unwrap();
+        assert_eq!(field.surface_z[4], Some(0.03));
+        heights[4] = 0.05;
+        let z = NamedArray::scalars("surface_z", heights);
+        let (field, _) = layout.read(&v, &z, &a, Vector2::zeros(), 0.5).unwrap();
+        assert_eq!(field.surface_z[4], Some(0.03));
+        // Every node at a bound: refused, naming the probes' range.
+        let z = NamedArray::scalars("surface_z", vec![0.05; n]);
+        let why = layout.read(&v, &z, &a, Vector2::zeros(), 0.5).unwrap_err();
+        assert!(
+            why.contains("9 a surface outside the probes") && why.contains("surface_range_m"),
+            "{why}"
+        );
     }
 }

@@ -657,7 +657,13 @@ fn sample_layout(
 ) -> SampleLayout {
     let range = cfg.surface_range_m.get();
     let probe_spacing = 2.0 * range / (cfg.surface_probes.max(2) - 1) as Real;
-    SampleLayout::new(grid, mirrored, below_surface_m, probe_spacing, -range)
+    SampleLayout::new(
+        grid,
+        mirrored,
+        below_surface_m,
+        probe_spacing,
+        (-range, range),
+    )
 }
 
 /// Why a half mesh cannot serve a ship of these degrees of freedom, if it cannot: its
