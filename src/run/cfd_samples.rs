@@ -60,6 +60,8 @@ pub struct SampleLayout {
     extra: Vec<Real>,
     /// Per node asked: its last usable sample (velocity, surface height).
     held: Vec<Option<(Vector3, Real)>>,
+    /// Per node asked: whether the last step read gave it a usable sample.
+    fresh: Vec<bool>,
     /// Steps read.
     steps: usize,
 }
@@ -116,6 +118,7 @@ impl SampleLayout {
             surface: vec![0.0; n],
             extra: vec![0.0; n],
             held: vec![None; n],
+            fresh: vec![false; n],
             steps: 0,
         }
     }
@@ -169,6 +172,20 @@ impl SampleLayout {
         (self.surface[i] - self.below_surface_m - self.extra[i]).max(self.deepest_z_m)
     }
 
+    /// `field` (the last [`Self::read`]'s) with only the nodes whose sample that step gave:
+    /// what a recording averages (a node's held sample from before the recording's window is
+    /// not the window's water).
+    pub fn fresh_part(&self, field: &SampledField) -> SampledField {
+        let mut fresh = field.clone();
+        for (i, &k) in self.asked.iter().enumerate() {
+            if !self.fresh[i] {
+                fresh.velocity[k] = None;
+                fresh.surface_z[k] = None;
+            }
+        }
+        fresh
+    }
+
     /// Reads the grid part of a step's samples (the first [`Self::len`] rows of each array,
     /// in the order of [`Self::points`]) into the field on the grid shifted by `shift` (where
     /// the nodes were, relative to the ship now), updating each node's state; or why the
@@ -197,6 +214,7 @@ impl SampleLayout {
                 velocity.data[3 * i + 2],
             );
             let (zk, ak) = (surface.data[i], alpha.data[i]);
+            self.fresh[i] = false;
             if !vk.iter().all(|x| x.is_finite()) {
                 counts.no_velocity += 1;
             } else if !zk.is_finite() {
@@ -211,6 +229,7 @@ impl SampleLayout {
                         vk.y = 0.0;
                     }
                     self.held[i] = Some((vk, zk));
+                    self.fresh[i] = true;
                     counts.used += 1;
                 } else {
                     counts.not_water += 1;
@@ -455,6 +474,10 @@ mod tests {
         let z = NamedArray::scalars("surface_z", heights);
         let (field, _) = layout.read(&v, &z, &a, Vector2::zeros(), 0.5).unwrap();
         assert_eq!(field.surface_z[4], Some(0.03));
+        // The held sample is the floes', not a recording's: this step's samples are the others.
+        let fresh = layout.fresh_part(&field);
+        assert_eq!(fresh.surface_z[4], None);
+        assert_eq!(fresh.surface_z[3], Some(0.004));
         // Every node at a bound: refused, naming the probes' range.
         let z = NamedArray::scalars("surface_z", vec![0.05; n]);
         let why = layout.read(&v, &z, &a, Vector2::zeros(), 0.5).unwrap_err();

@@ -459,7 +459,8 @@ impl CoupledSpeed {
                 .collect(),
         });
         if t_new >= self.cfg.record_after_s.get() {
-            self.recorder.add(&field, t_new);
+            // Only what this step sampled: a node's held sample may predate the window.
+            self.recorder.add(&self.layout.fresh_part(&field), t_new);
         }
 
         // 2. The ice over the interval, the hull moving as the mesh did.
