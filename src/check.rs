@@ -26,7 +26,8 @@ use crate::geometry::OrientedRect;
 use crate::hull;
 use crate::ice_field::{self, FieldSpec, GeneratedFloe};
 use crate::math::Real;
-use crate::run::speed::{Advance, Prepared, SpeedRunner};
+use crate::run::prepared::Prepared;
+use crate::run::speed::{Advance, SpeedRunner};
 use crate::scene::{LoadedScene, Positive};
 use crate::{Error, Result};
 

@@ -9,7 +9,9 @@ use std::sync::atomic::AtomicBool;
 
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
-use packice::run::speed::{Advance, Prepared, SpeedCheckpoint, SpeedRunner};
+use packice::run::checkpoint::SpeedCheckpoint;
+use packice::run::prepared::Prepared;
+use packice::run::speed::{Advance, SpeedRunner};
 use packice::scene;
 
 /// The short ship into a 0.6 m strip of 0.1 m floes at 50 %.

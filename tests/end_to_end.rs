@@ -17,7 +17,8 @@ use packice::geometry::OrientedRect;
 use packice::hull::{self, stl};
 use packice::ice_field::{self, FieldSpec, GeneratedFloe};
 use packice::math::{Point2, Vector2};
-use packice::run::speed::{Prepared, SpeedRun, run_speed};
+use packice::run::prepared::Prepared;
+use packice::run::speed::{SpeedRun, run_speed};
 use packice::scene;
 
 /// The box: 1 m long, 0.4 m wide, 0.3 m deep, at 0.15 m draft.

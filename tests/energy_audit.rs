@@ -30,7 +30,8 @@ use packice::dem::spheres::SphereInteractions;
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
 use packice::math::{Rotation, Vector3};
-use packice::run::speed::{Prepared, SpeedRun, run_speed};
+use packice::run::prepared::Prepared;
+use packice::run::speed::{SpeedRun, run_speed};
 use packice::scene::{self, OpenFraction};
 
 /// The `quick` scene's ship at 1.304 m/s for `duration_s`, with step safety factor `factor`

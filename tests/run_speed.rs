@@ -9,7 +9,8 @@ mod common;
 
 use packice::hull;
 use packice::ice_field::{self, FieldSpec};
-use packice::run::speed::{Prepared, SpeedRun, run_speed};
+use packice::run::prepared::Prepared;
+use packice::run::speed::{SpeedRun, run_speed};
 use packice::scene;
 
 const SCENE: &str = r#"

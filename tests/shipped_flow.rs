@@ -68,7 +68,7 @@ fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
     // assets/flows/refined: foam_case's refined level, sampled every 5 cm, gzipped; not
     // embedded, replayed with `[flow] path` or `study --knob flow --values recorded:...`.
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/flows/refined");
-    let recordings = packice::run::speed::load_recordings(Some(&dir)).unwrap();
+    let recordings = packice::run::recordings::load_recordings(Some(&dir)).unwrap();
     assert!(!recordings.is_empty());
     let loaded = packice::scene::load("quick").unwrap();
     let hull = packice::hull::from_scene(&loaded).unwrap().unwrap();
@@ -143,7 +143,7 @@ fn a_gzipped_recording_reads_as_its_json() {
     let b = packice::fluid::sampled::Recording::read(&gz).unwrap();
     assert_eq!(a, b);
     // A folder of .json.gz files is a folder of recordings.
-    let all = packice::run::speed::load_recordings(Some(dir.path())).unwrap();
+    let all = packice::run::recordings::load_recordings(Some(dir.path())).unwrap();
     assert_eq!(all, vec![a]);
     // A corrupt one is refused with its path.
     std::fs::write(&gz, b"not gzip").unwrap();

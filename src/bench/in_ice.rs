@@ -17,7 +17,9 @@ use crate::dem::counters::StageSeconds;
 use crate::hull::ShipHull;
 use crate::ice_field::IceField;
 use crate::math::Real;
-use crate::run::speed::{Advance, Prepared, SpeedCheckpoint, SpeedRunner};
+use crate::run::checkpoint::SpeedCheckpoint;
+use crate::run::prepared::Prepared;
+use crate::run::speed::{Advance, SpeedRunner};
 use crate::scene::Scene;
 use crate::{Error, Result};
 

@@ -198,7 +198,7 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
         "--for must be a positive number of seconds"
     );
     let (hull, field, _) = super::run::scene_parts(&loaded, &[speed])?;
-    let prepared = packice::run::speed::Prepared::new(s, &hull, &field)?;
+    let prepared = packice::run::prepared::Prepared::new(s, &hull, &field)?;
     let r = pool.install(|| -> Result<_> {
         eprintln!(
             "{}: the state at {speed} m/s with the bow {} m into the ice (from {} if cached)",

@@ -11,7 +11,7 @@ use packice::fluid::panel::{PanelSolution, wetted_panels};
 use packice::fluid::sampled::RecordedHull;
 use packice::hull;
 use packice::ice_field::FieldSpec;
-use packice::run::speed::{load_recordings, recording_at, recording_source};
+use packice::run::recordings::{load_recordings, recording_at, recording_source};
 use packice::run::world;
 use packice::scene::{self, Flow};
 

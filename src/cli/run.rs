@@ -17,7 +17,9 @@ use packice::open_water;
 use packice::output::Activity;
 use packice::output::run_view;
 use packice::output::vtk::{self, PvdEntry};
-use packice::run::speed::{Advance, FrameLog, Prepared, SpeedCheckpoint, SpeedRun, SpeedRunner};
+use packice::run::checkpoint::{FrameLog, SpeedCheckpoint};
+use packice::run::prepared::Prepared;
+use packice::run::speed::{Advance, SpeedRun, SpeedRunner};
 use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
 
 use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};

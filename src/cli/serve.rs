@@ -15,8 +15,9 @@ use packice::coupling::link::CfdLink;
 use packice::coupling::protocol::{self, Body, PROTOCOL_VERSION};
 use packice::open_water;
 use packice::output::run_view;
+use packice::run::checkpoint::FrameLog;
 use packice::run::coupled::{Answer, CoupledSpeed, refusal, stop};
-use packice::run::speed::{FrameLog, Prepared};
+use packice::run::prepared::Prepared;
 use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
 
 use super::run::{

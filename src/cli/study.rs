@@ -14,7 +14,9 @@ use plotters::prelude::*;
 
 use packice::math::Real;
 use packice::output::font;
-use packice::run::speed::{Prepared, SpeedRunner, recordings_fingerprint};
+use packice::run::prepared::Prepared;
+use packice::run::recordings::recordings_fingerprint;
+use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, Study, StudyRun};
 

@@ -29,7 +29,8 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::cfd_samples::{SampleCounts, SampleLayout};
-use super::speed::{Prepared, SpeedRun, SpeedRunner};
+use super::prepared::Prepared;
+use super::speed::{SpeedRun, SpeedRunner};
 use crate::coupling::motion::CfdFrame;
 use crate::coupling::protocol::{
     self, Body, Hello, HullMotion, Message, NamedArray, Step, SurfaceProbe, Symmetry,

@@ -4,7 +4,11 @@
 
 pub mod cfd_samples;
 pub mod channel;
+pub mod checkpoint;
 pub mod coupled;
 pub mod ensemble;
+mod precision;
+pub mod prepared;
+pub mod recordings;
 pub mod speed;
 pub mod world;

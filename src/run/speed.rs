@@ -8,30 +8,28 @@
 //! afresh, the ship's body steps with the mean ice force and moment of the DEM steps since its
 //! last step, and one time-series sample is recorded with those means.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
 use super::channel::{ChannelReport, FloeTop, channel_report};
+use super::precision::PrecisionRule;
+use super::prepared::{Prepared, check_replay};
+use super::recordings::recording_source;
 use super::world;
 use crate::dem::counters::StageSeconds;
 use crate::dem::energy::{EnergyAudit, EnergySnapshot};
-use crate::dem::floes::{FloeSim, FloeSimState, SleepRule};
+use crate::dem::floes::{FloeSim, SleepRule};
 use crate::dem::walls::Wall;
 use crate::fluid::floe_forces::FloeFluidForces;
-use crate::fluid::hull_flow::{HullFlow, UnitFlowTable};
-use crate::fluid::panel::{PanelSolution, wetted_panels};
-use crate::fluid::sampled::{RecordedHull, Recording};
-use crate::fluid::shipped::{SHIPPED_FOLDER, shipped_recordings, shipped_texts};
+use crate::fluid::hull_flow::HullFlow;
 use crate::fluid::{FlowField, StillWater};
 use crate::hull::ShipHull;
 use crate::hydrostatics::Particulars;
 use crate::ice_field::IceField;
 use crate::math::{Pose, Real, Vector2, Vector3};
-use crate::output::vtk::PvdEntry;
-use crate::scene::{DEFAULT_KG_FRACTION_OF_DEPTH, DofMode, Flow, Scene};
+use crate::scene::{DEFAULT_KG_FRACTION_OF_DEPTH, Flow, Scene};
 use crate::ship::{ShipBody, ShipState};
 use crate::stats::{MeanWithInterval, block_average};
 use crate::{Error, Result};
@@ -112,192 +110,6 @@ pub struct SpeedRun {
     pub energy: Option<EnergyAudit>,
 }
 
-/// What every speed of a run shares, computed once: the flow per unit speed.
-pub struct Prepared {
-    /// The potential flow around the hull per unit speed, if the scene's flow model needs it.
-    pub unit_flow: Option<Arc<UnitFlowTable>>,
-    /// The recorded flows, if the scene replays them.
-    pub recordings: Vec<Recording>,
-}
-
-impl Prepared {
-    /// Solves and tabulates what the scene's flow model needs.
-    pub fn new(scene: &Scene, hull: &ShipHull, field: &IceField) -> Result<Self> {
-        let unit_flow = match &scene.flow {
-            Flow::Potential => {
-                let panels = wetted_panels(&world::panel_mesh(hull)?, hull.draft_m);
-                let solution = PanelSolution::solve(panels, true);
-                // The double-body surface is the calm level.
-                let depth = field.spec.water_sampling_depth_m();
-                Some(Arc::new(UnitFlowTable::new(&solution, depth, 1.5, 0.05)))
-            }
-            _ => None,
-        };
-        let recordings = match &scene.flow {
-            Flow::Recorded { path } => load_recordings(path.as_deref())?,
-            _ => Vec::new(),
-        };
-        Ok(Prepared {
-            unit_flow,
-            recordings,
-        })
-    }
-
-    /// The recording made at `speed`, if there is one.
-    pub fn recording(&self, speed: Real) -> Option<&Recording> {
-        recording_at(&self.recordings, speed)
-    }
-
-    /// The speeds recorded, m/s.
-    pub fn recorded_speeds(&self) -> Vec<Real> {
-        self.recordings.iter().map(|r| r.speed_mps).collect()
-    }
-}
-
-/// Why `recording` cannot be replayed in this run, if it cannot: a replay sails the recorded
-/// hull straight along +x at the recorded speed from t = 0, with the samples at the floes'
-/// depth below the surface.
-fn check_replay(
-    recording: &Recording,
-    source: &str,
-    scene: &Scene,
-    hull: &ShipHull,
-    field: &IceField,
-) -> Result<()> {
-    let refuse = |why: String| {
-        Err(Error::Setup(format!(
-            "the flow recorded in {source} (scene `{}`) cannot be replayed here: {why}",
-            recording.scene
-        )))
-    };
-    if let Some(m) = recording.hull.mismatch(&RecordedHull::of(hull)) {
-        return refuse(format!("it was recorded around another hull ({m})"));
-    }
-    let depth = field.spec.water_sampling_depth_m();
-    let gap = (recording.below_surface_m - depth).abs();
-    if gap.is_nan() || gap > 1e-9 {
-        return refuse(format!(
-            "it was sampled {} m below the surface, this run's floes float with their centre \
-             {depth} m below it (another ice thickness or density)",
-            recording.below_surface_m
-        ));
-    }
-    if let Some(ship) = &scene.ship {
-        let d = &ship.dof;
-        let straight = [
-            ("surge", d.surge, DofMode::Prescribed),
-            ("sway", d.sway, DofMode::Fixed),
-            ("yaw", d.yaw, DofMode::Fixed),
-        ];
-        for (name, mode, needed) in straight {
-            if mode != needed {
-                return refuse(format!(
-                    "a replay sails straight at the recorded speed, and the scene's ship has \
-                     {name} `{mode:?}` (it needs `{needed:?}`)"
-                ));
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The one of `recordings` made at `speed` (m/s, to 1e-9 of it), if there is one.
-pub fn recording_at(recordings: &[Recording], speed: Real) -> Option<&Recording> {
-    recordings
-        .iter()
-        .find(|r| (r.speed_mps - speed).abs() <= 1e-9 * speed)
-}
-
-/// Where a recorded flow's recordings come from, for messages: `path`, or the shipped ones.
-pub fn recording_source(path: Option<&std::path::Path>) -> String {
-    match path {
-        Some(path) => format!("`{}`", path.display()),
-        None => format!("the recordings shipped with packice ({SHIPPED_FOLDER})"),
-    }
-}
-
-/// The recordings of a recorded flow: at `path` (see [`read_recordings`]), or the shipped
-/// ones where there is none.
-pub fn load_recordings(path: Option<&std::path::Path>) -> Result<Vec<Recording>> {
-    match path {
-        Some(path) => read_recordings(path),
-        None => shipped_recordings(),
-    }
-}
-
-/// A fingerprint of the recordings [`load_recordings`] reads for `path` (FNV-1a over their
-/// names and bytes, as 16 hex digits): a saved result made with other recordings at the
-/// same path is not taken for this one's.
-pub fn recordings_fingerprint(path: Option<&std::path::Path>) -> Result<String> {
-    let mut hash = Fnv1a::default();
-    match path {
-        Some(path) => {
-            for file in recording_files(path)? {
-                let bytes = std::fs::read(&file).map_err(|e| Error::io("reading", &file, e))?;
-                hash.write(file.file_name().map_or(&[][..], |n| n.as_encoded_bytes()));
-                hash.write(&bytes);
-            }
-        }
-        None => {
-            for (file, text) in shipped_texts() {
-                hash.write(file.as_bytes());
-                hash.write(text.as_bytes());
-            }
-        }
-    }
-    Ok(format!("{:016x}", hash.0))
-}
-
-/// 64-bit FNV-1a.
-struct Fnv1a(u64);
-
-impl Default for Fnv1a {
-    fn default() -> Self {
-        Fnv1a(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Fnv1a {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-}
-
-/// The recording at `path`, or every `flow_U*.json` in the folder `path`.
-fn read_recordings(path: &std::path::Path) -> Result<Vec<Recording>> {
-    recording_files(path)?
-        .iter()
-        .map(|f| Recording::read(f))
-        .collect()
-}
-
-/// The file `path`, or the `flow_U*.json` and `flow_U*.json.gz` files of the folder `path`
-/// in name order.
-fn recording_files(path: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
-    if !path.is_dir() {
-        return Ok(vec![path.to_path_buf()]);
-    }
-    let mut files: Vec<_> = std::fs::read_dir(path)
-        .map_err(|e| Error::io("reading", path, e))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name().and_then(|n| n.to_str()).is_some_and(|n| {
-                n.starts_with("flow_U") && (n.ends_with(".json") || n.ends_with(".json.gz"))
-            })
-        })
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(Error::Setup(format!(
-            "the folder `{}` holds no flow recording (flow_U<speed>.json or .json.gz)",
-            path.display()
-        )));
-    }
-    Ok(files)
-}
-
 /// The loop's own state (beside the floes and the ship): what a checkpoint must keep.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Progress {
@@ -324,84 +136,6 @@ pub struct Progress {
     /// The energy audit's state at the start of the speed.
     #[serde(default)]
     pub energy_start: Option<EnergySnapshot>,
-}
-
-/// The format of the floe state in a checkpoint, raised whenever it changes: 2 since the
-/// state is derived from the floe engine's stores (format 1, unnumbered, cannot be resumed);
-/// 3 since it keeps the count of frozen floes found within the hull's reach.
-pub const CHECKPOINT_FORMAT: u32 = 3;
-
-/// What a checkpoint records as its writer: the packice version and the checkpoint format
-/// (a restart needs both the same).
-fn checkpoint_writer() -> String {
-    format!(
-        "{} (checkpoint format {CHECKPOINT_FORMAT})",
-        env!("CARGO_PKG_VERSION")
-    )
-}
-
-/// A speed's state at a coupling boundary, for a restart.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SpeedCheckpoint {
-    /// The packice that wrote it and the checkpoint format (a restart needs the same; see
-    /// [`CHECKPOINT_FORMAT`]).
-    pub packice_version: String,
-    /// Ship speed, m/s.
-    pub speed_mps: Real,
-    /// DEM steps of the whole speed.
-    pub total_steps: usize,
-    /// The floes.
-    pub sim: FloeSimState,
-    /// The loop and the ship.
-    pub progress: Progress,
-    /// The frames written so far (kept for the caller that writes them).
-    pub frames: FrameLog,
-}
-
-/// The frames a run has written: how many, when the next is due, and the `.pvd` entries.
-#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
-pub struct FrameLog {
-    /// Frames written.
-    pub written: usize,
-    /// Simulated time of the next frame, s.
-    pub next_s: Real,
-    /// The collection so far.
-    pub entries: Vec<PvdEntry>,
-}
-
-impl SpeedCheckpoint {
-    /// Writes the checkpoint to `path` (through a temporary file, so that an interrupted
-    /// write never replaces a good checkpoint).
-    pub fn write(&self, path: &std::path::Path) -> Result<()> {
-        let bytes = postcard::to_stdvec(self)
-            .map_err(|e| Error::Setup(format!("encoding the checkpoint: {e}")))?;
-        let tmp = path.with_extension("tmp");
-        std::fs::write(&tmp, bytes).map_err(|e| Error::io("writing", &tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| Error::io("writing", path, e))
-    }
-
-    /// Reads a checkpoint written by [`Self::write`].
-    pub fn read(path: &std::path::Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
-        postcard::from_bytes(&bytes).map_err(|e| {
-            // A checkpoint of another packice or format: its writer, the first field, says.
-            let writer = postcard::take_from_bytes::<String>(&bytes)
-                .ok()
-                .map(|(w, _)| w)
-                .filter(|w| w.len() < 64 && w.starts_with(|c: char| c.is_ascii_digit()));
-            match writer {
-                Some(w) if w != checkpoint_writer() => Error::Setup(format!(
-                    "`{}` was written by packice {w}, this is {}: it cannot be resumed",
-                    path.display(),
-                    checkpoint_writer()
-                )),
-                _ => Error::Setup(format!(
-                    "`{}` is not a packice checkpoint: {e}",
-                    path.display()
-                )),
-            }
-        })
-    }
 }
 
 /// How an [`SpeedRunner::advance`] call ended.
@@ -432,10 +166,10 @@ pub struct SpeedRunner {
     g0: Vector3,
     window: (Real, Real),
     precision: Option<PrecisionRule>,
-    steps: usize,
+    pub(super) steps: usize,
     sub: usize,
     mass0: Real,
-    started: Instant,
+    pub(super) started: Instant,
     length_m: Real,
     beam_m: Real,
     field_x_m: (Real, Real),
@@ -616,44 +350,6 @@ impl SpeedRunner {
     /// comes as near as the distance that wakes a sleeping one.
     pub fn enable_region(&mut self) {
         self.sim.enable_region(SleepRule::default().hull_margin_m);
-    }
-
-    /// What a restart needs to continue this speed bit for bit (the wall time so far
-    /// included).
-    pub fn checkpoint(&self) -> SpeedCheckpoint {
-        let mut progress = self.progress.clone();
-        progress.wall_before_s = self.wall_s();
-        SpeedCheckpoint {
-            packice_version: checkpoint_writer(),
-            speed_mps: self.speed_mps,
-            total_steps: self.steps,
-            sim: self.sim.save_state(),
-            progress,
-            frames: FrameLog::default(),
-        }
-    }
-
-    /// Continues from `checkpoint`, which must be of this speed and set-up.
-    pub fn restore(&mut self, checkpoint: SpeedCheckpoint) -> Result<()> {
-        if checkpoint.packice_version != checkpoint_writer() {
-            return Err(Error::Setup(format!(
-                "the checkpoint was written by packice {}, this is {}",
-                checkpoint.packice_version,
-                checkpoint_writer()
-            )));
-        }
-        if checkpoint.speed_mps != self.speed_mps || checkpoint.total_steps != self.steps {
-            return Err(Error::Setup(format!(
-                "the checkpoint is of {} m/s over {} steps, not {} m/s over {}",
-                checkpoint.speed_mps, checkpoint.total_steps, self.speed_mps, self.steps
-            )));
-        }
-        self.sim
-            .restore_state(checkpoint.sim)
-            .map_err(|e| Error::Setup(format!("checkpoint: {e}")))?;
-        self.progress = checkpoint.progress;
-        self.started = Instant::now();
-        Ok(())
     }
 
     /// DEM steps of the whole speed.
@@ -930,31 +626,6 @@ pub fn run_speed(
     Ok(runner.finish())
 }
 
-/// The rule that may end a speed before the bow leaves the ice (see
-/// [`crate::scene::config::Resistance`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct PrecisionRule {
-    /// Largest 95 % half-width, as a fraction of the mean.
-    fraction: Real,
-    /// Shortest window, s.
-    min_window_s: Real,
-}
-
-/// How often the rule looks, s of window.
-const PRECISION_CHECK_S: Real = 0.1;
-
-impl PrecisionRule {
-    /// Whether the window so far (`window_s` long, one sample of `resistance` per coupling
-    /// interval `interval_s`) meets the rule; looked at every [`PRECISION_CHECK_S`].
-    fn met(&self, window_s: Real, resistance: &[Real], interval_s: Real) -> bool {
-        let every = ((PRECISION_CHECK_S / interval_s).round() as usize).max(1);
-        if window_s < self.min_window_s || !resistance.len().is_multiple_of(every) {
-            return false;
-        }
-        block_average(resistance).is_some_and(|r| r.ci95 <= self.fraction * r.mean.abs())
-    }
-}
-
 /// A boxed flow field as a flow field.
 struct BoxedFlow(Box<dyn FlowField + Send>);
 
@@ -969,55 +640,5 @@ impl FlowField for BoxedFlow {
 
     fn water_acceleration(&self, p: &Vector3, t: Real) -> Vector3 {
         self.0.water_acceleration(p, t)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_recordings_fingerprint_changes_with_any_byte_and_ignores_other_files() {
-        let dir = tempfile::tempdir().unwrap();
-        let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
-        write("flow_U1.000.json", "{\"a\": 1}");
-        write("flow_U2.000.json", "{\"b\": 2}");
-        let first = recordings_fingerprint(Some(dir.path())).unwrap();
-        assert_eq!(first.len(), 16);
-        assert_eq!(recordings_fingerprint(Some(dir.path())).unwrap(), first);
-        write("notes.txt", "not a recording");
-        assert_eq!(recordings_fingerprint(Some(dir.path())).unwrap(), first);
-        write("flow_U2.000.json", "{\"b\": 3}");
-        assert_ne!(recordings_fingerprint(Some(dir.path())).unwrap(), first);
-        // One file, and the shipped set, have their own.
-        let one = recordings_fingerprint(Some(&dir.path().join("flow_U1.000.json"))).unwrap();
-        assert_ne!(one, first);
-        assert_ne!(recordings_fingerprint(None).unwrap(), first);
-        assert!(recordings_fingerprint(Some(&dir.path().join("missing.json"))).is_err());
-    }
-
-    #[test]
-    fn the_precision_rule_waits_for_the_window_and_the_interval() {
-        let rule = PrecisionRule {
-            fraction: 0.1,
-            min_window_s: 1.0,
-        };
-        let dt = 1e-3;
-        // A steady force: met once the window is long enough, at a look (every 0.1 s).
-        let steady = vec![10.0; 1000];
-        assert!(rule.met(1.0, &steady, dt));
-        assert!(!rule.met(0.999, &steady[..999], dt));
-        assert!(!rule.met(1.001, &steady[..999], dt));
-        // Blocks of 100 samples alternating 5 and 15 N: the mean is 10 N, the interval
-        // t(0.975, 9) * 5.27 / sqrt(10) = 3.8 N, wider than 1 N.
-        let noisy: Vec<Real> = (0..1000)
-            .map(|k| if (k / 100) % 2 == 0 { 5.0 } else { 15.0 })
-            .collect();
-        assert!(!rule.met(1.0, &noisy, dt));
-        let loose = PrecisionRule {
-            fraction: 0.5,
-            ..rule
-        };
-        assert!(loose.met(1.0, &noisy, dt));
     }
 }
