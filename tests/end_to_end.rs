@@ -190,11 +190,9 @@ fn ice_the_hull_never_touches_gives_exactly_zero_resistance() {
         (HALF_BEAM_M + 0.1, 0.9),
         0.4,
     );
-    let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("box-ship")).unwrap();
-    let spec = FieldSpec::from_scene(&loaded.scene);
     let run = sail(&text, |field| {
         // The scene's field is centred on the track: moved to starboard of it.
-        let shift = HALF_BEAM_M + 0.1 - spec.area.min.y;
+        let shift = HALF_BEAM_M + 0.1 - field.spec.area.min.y;
         for floe in &mut field.floes {
             floe.rect.centre.y += shift;
         }

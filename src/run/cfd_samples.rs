@@ -359,10 +359,18 @@ mod tests {
         }
     }
 
+    /// A 3 x 3 grid 0.1 m apart, floes 8 mm deep, probes from -0.05 to 0.05 m 1 cm apart, and
+    /// its nodes' velocity: 0.5 m/s along x at each.
+    fn nine_nodes() -> (SampleLayout, NamedArray) {
+        let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
+        let layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
+        let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; layout.len()]);
+        (layout, v)
+    }
+
     #[test]
     fn points_follow_the_surface_and_go_deeper_where_the_water_is_mixed() {
-        let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
-        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
+        let (mut layout, v) = nine_nodes();
         let n = layout.len();
         assert_eq!(n, 9);
         // Before any step: the floes' depth below the calm level.
@@ -372,7 +380,6 @@ mod tests {
                 .iter()
                 .all(|p| p[2] == -0.008)
         );
-        let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; n]);
         let z = NamedArray::scalars("surface_z", (0..n).map(|i| 0.001 * i as Real).collect());
         // Node 4 is in a mixed cell.
         let mut alpha = vec![1.0; n];
@@ -409,10 +416,8 @@ mod tests {
 
     #[test]
     fn samples_that_are_never_in_water_stop_the_run_once_every_point_could_be_lowered() {
-        let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
-        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
+        let (mut layout, v) = nine_nodes();
         let n = layout.len();
-        let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; n]);
         let z = NamedArray::scalars("surface_z", vec![0.0; n]);
         // The wrong phase: a surface, but alpha 0 everywhere.
         let a = NamedArray::scalars("alpha", vec![0.0; n]);
@@ -428,10 +433,8 @@ mod tests {
 
     #[test]
     fn a_step_without_surface_heights_is_refused_with_its_cause() {
-        let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
-        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
+        let (mut layout, v) = nine_nodes();
         let n = layout.len();
-        let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; n]);
         let z = NamedArray::scalars("surface_z", vec![Real::NAN; n]);
         let a = NamedArray::scalars("alpha", vec![Real::NAN; n]);
         let why = layout.read(&v, &z, &a, Vector2::zeros(), 0.5).unwrap_err();
@@ -446,10 +449,8 @@ mod tests {
     fn a_surface_at_the_end_of_the_probes_is_a_bound_and_its_sample_is_not_used() {
         // Node 4 beside the hull: its upper probes inside the hull, every probe found is
         // water, and the CFD reports the top of the probes (`coupling/PROTOCOL.md`).
-        let grid = ShipGrid::symmetric(0.0, 0.2, 0.1, 0.1);
-        let mut layout = SampleLayout::new(grid, false, 0.008, 0.01, (-0.05, 0.05));
+        let (mut layout, v) = nine_nodes();
         let n = layout.len();
-        let v = NamedArray::vectors("velocity", &vec![[0.5, 0.0, 0.0]; n]);
         let a = NamedArray::scalars("alpha", vec![1.0; n]);
         let mut heights = vec![0.004; n];
         heights[4] = 0.05;
