@@ -17,7 +17,8 @@
 //! is checked at the end by the exact test (no pair closer than the gap, every floe inside the
 //! area) before it is returned.
 
-use super::packing::{FieldSpec, GeneratedFloe, Grid, insert_floes};
+use super::field::{FieldSpec, GeneratedFloe};
+use super::free_room::{Grid, insert_floes};
 use super::report::DomainReport;
 use crate::geometry::{Aabb2, OrientedRect};
 use crate::math::{Point2, Real, Vector2};

@@ -42,9 +42,12 @@
 
 mod counts;
 mod domains;
+mod field;
+mod free_room;
 mod packing;
 mod report;
 
 pub use counts::{CountPlan, FloeClass, target_counts};
-pub use packing::{FieldSpec, GeneratedFloe, IceField, generate};
+pub use field::{FieldSpec, GeneratedFloe, IceField};
+pub use packing::generate;
 pub use report::{ClassReport, DomainReport, GenerationReport, GenerationShortfall};
