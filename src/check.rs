@@ -23,11 +23,11 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::geometry::OrientedRect;
-use crate::hull;
 use crate::ice_field::{self, FieldSpec, GeneratedFloe};
 use crate::math::Real;
 use crate::run::prepared::Prepared;
 use crate::run::speed::{Advance, SpeedRunner};
+use crate::run::world;
 use crate::scene::{LoadedScene, Positive};
 use crate::{Error, Result};
 
@@ -311,7 +311,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
     });
 
     // The step.
-    let hull = hull::from_scene(loaded)
+    let hull = world::ship_hull(loaded)
         .map_err(|e| Error::Setup(format!("the hull: {e}")))?
         .ok_or_else(|| Error::Setup("the scene has a ship without a hull".into()))?;
     let prepared = Prepared::new(&scene, &hull, &field)?;
@@ -326,7 +326,7 @@ pub fn check(loaded: &LoadedScene, options: &CheckOptions) -> Result<CheckReport
         speed,
         Some(options.duration_s),
     )?;
-    let ice = crate::run::world::ice_elastic(&scene);
+    let ice = world::ice_elastic(&scene);
     let limits = probe
         .sim
         .step_limits(ice.youngs_modulus_pa, ice.poisson_ratio, 2.0 * speed);

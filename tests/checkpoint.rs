@@ -7,11 +7,11 @@ mod common;
 
 use std::sync::atomic::AtomicBool;
 
-use packice::hull;
 use packice::ice_field::{self, FieldSpec};
 use packice::run::checkpoint::SpeedCheckpoint;
 use packice::run::prepared::Prepared;
 use packice::run::speed::{Advance, SpeedRunner};
+use packice::run::world;
 use packice::scene;
 
 /// The short ship into a 0.6 m strip of 0.1 m floes at 50 %.
@@ -34,7 +34,7 @@ fn resumed_equals_uninterrupted_with(
 ) -> (SpeedRunner, SpeedRunner) {
     let loaded = scene::parse(text, scene::SceneOrigin::Builtin("small-resume")).unwrap();
     let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     let prepared = Prepared::new(s, &hull, &field).unwrap();
     let duration = Some(duration_s);
@@ -123,7 +123,7 @@ fn a_wrong_or_damaged_checkpoint_is_refused() {
     let text = scene("rounded_plate");
     let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-resume")).unwrap();
     let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     let prepared = Prepared::new(s, &hull, &field).unwrap();
     let runner = SpeedRunner::new(s, &hull, &field, &prepared, 0.8, Some(0.01)).unwrap();

@@ -14,11 +14,12 @@ mod common;
 
 use packice::fluid::floe_forces::HydroCoefficients;
 use packice::geometry::OrientedRect;
-use packice::hull::{self, stl};
+use packice::hull::stl;
 use packice::ice_field::{self, FieldSpec, GeneratedFloe};
 use packice::math::{Point2, Vector2};
 use packice::run::prepared::Prepared;
 use packice::run::speed::{SpeedRun, run_speed};
+use packice::run::world;
 use packice::scene;
 
 /// The box: 1 m long, 0.4 m wide, 0.3 m deep, at 0.15 m draft.
@@ -118,7 +119,7 @@ fn box_stl(dir: &std::path::Path) -> String {
 fn sail(text: &str, edit: impl FnOnce(&mut ice_field::IceField)) -> SpeedRun {
     let loaded = scene::parse(text, scene::SceneOrigin::Builtin("box-ship")).unwrap();
     let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
     let mut field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     edit(&mut field);
     let prepared = Prepared::new(s, &hull, &field).unwrap();

@@ -27,11 +27,11 @@ use packice::dem::contact_law::{DampingRule, MaterialPair, StiffnessModel};
 use packice::dem::energy::EnergyAudit;
 use packice::dem::floes::{FloeModel, FloeSimBuilder};
 use packice::dem::spheres::SphereInteractions;
-use packice::hull;
 use packice::ice_field::{self, FieldSpec};
 use packice::math::{Rotation, Vector3};
 use packice::run::prepared::Prepared;
 use packice::run::speed::{SpeedRun, run_speed};
+use packice::run::world;
 use packice::scene::{self, OpenFraction};
 
 /// The `quick` scene's ship at 1.304 m/s for `duration_s`, with step safety factor `factor`
@@ -42,7 +42,7 @@ fn quick(factor: Option<f64>, duration_s: f64) -> (SpeedRun, f64) {
         loaded.scene.time.dt_safety_factor = OpenFraction::new(f).unwrap();
     }
     let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     let prepared = Prepared::new(s, &hull, &field).unwrap();
     let run = run_speed(s, &hull, &field, &prepared, 1.304, Some(duration_s)).unwrap();

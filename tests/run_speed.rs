@@ -7,10 +7,10 @@
 
 mod common;
 
-use packice::hull;
 use packice::ice_field::{self, FieldSpec};
 use packice::run::prepared::Prepared;
 use packice::run::speed::{SpeedRun, run_speed};
+use packice::run::world;
 use packice::scene;
 
 const SCENE: &str = r#"
@@ -75,7 +75,7 @@ model = "still"
 fn sail(text: &str, name: &'static str, speed: f64, duration_s: Option<f64>) -> (SpeedRun, usize) {
     let loaded = scene::parse(text, scene::SceneOrigin::Builtin(name)).unwrap();
     let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     let prepared = Prepared::new(s, &hull, &field).unwrap();
     let run = run_speed(s, &hull, &field, &prepared, speed, duration_s).unwrap();
@@ -352,7 +352,7 @@ fn the_run_folder_holds_the_scene_as_used_and_it_reads_back_equal() {
 
     // The same run, resolved by the library.
     let mut loaded = scene::load(scene_path.to_str().unwrap()).unwrap();
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
     loaded.scene.seed = 11;
     loaded.scene.ship.as_mut().unwrap().speeds_mps = vec![scene::Positive::new(0.6).unwrap()];
     loaded.scene.time.duration_s = scene::Positive::new(0.01);
@@ -470,7 +470,7 @@ fn the_double_body_flow_is_tabulated_at_the_floes_floating_centre() {
     let text = SCENE.replace("model = \"still\"", "model = \"potential\"");
     let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-run")).unwrap();
     let s = &loaded.scene;
-    let hull = hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
     let prepared = Prepared::new(s, &hull, &field).unwrap();
     let table = prepared.unit_flow.expect("the potential flow is prepared");

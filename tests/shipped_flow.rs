@@ -21,7 +21,7 @@ fn the_shipped_recordings_fit_the_paper_ship_and_hold_its_flow() {
     assert_eq!(speeds, [0.537, 0.690, 0.997, 1.304]);
     for name in ["quick", "quick-cfd", "paper-c60"] {
         let loaded = packice::scene::load(name).unwrap();
-        let hull = packice::hull::from_scene(&loaded).unwrap().unwrap();
+        let hull = packice::run::world::ship_hull(&loaded).unwrap().unwrap();
         let depth = FieldSpec::from_scene(&loaded.scene).water_sampling_depth_m();
         for r in &recordings {
             assert_eq!(r.hull.mismatch(&RecordedHull::of(&hull)), None, "{name}");
@@ -71,7 +71,7 @@ fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
     let recordings = packice::run::recordings::load_recordings(Some(&dir)).unwrap();
     assert!(!recordings.is_empty());
     let loaded = packice::scene::load("quick").unwrap();
-    let hull = packice::hull::from_scene(&loaded).unwrap().unwrap();
+    let hull = packice::run::world::ship_hull(&loaded).unwrap().unwrap();
     let depth = FieldSpec::from_scene(&loaded.scene).water_sampling_depth_m();
     for r in &recordings {
         assert!(

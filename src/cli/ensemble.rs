@@ -94,17 +94,17 @@ pub fn run(args: Args) -> Result<()> {
     let mut skipped = Vec::new();
     for (dir, _, summary) in &runs {
         for s in &summary.speeds {
-            open_water.insert(s.speed_mps.to_bits(), s.open_water_resistance_n);
-            match (s.finished, s.ice_resistance_n) {
+            open_water.insert(s.run.speed_mps.to_bits(), s.open_water_resistance_n);
+            match (s.run.finished, s.run.ice_resistance_n) {
                 (true, Some(ice)) => fields.push(FieldResult {
                     seed: summary.seed,
-                    speed_mps: s.speed_mps,
+                    speed_mps: s.run.speed_mps,
                     ice_resistance_n: ice,
-                    wall_s: s.wall_s,
+                    wall_s: s.run.wall_s,
                 }),
                 (finished, _) => skipped.push(format!(
                     "U = {} m/s of `{}`: {}",
-                    s.speed_mps,
+                    s.run.speed_mps,
                     dir.display(),
                     if finished {
                         "no ice resistance (the ship was never wholly in the ice)"

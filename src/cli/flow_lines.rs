@@ -9,7 +9,6 @@ use anyhow::{Context, Result, bail};
 use packice::fluid::flow_lines::{LineSample, hull_lines, sample_lines};
 use packice::fluid::panel::{PanelSolution, wetted_panels};
 use packice::fluid::sampled::RecordedHull;
-use packice::hull;
 use packice::ice_field::FieldSpec;
 use packice::run::recordings::{load_recordings, recording_at, recording_source};
 use packice::run::world;
@@ -38,7 +37,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let loaded = scene::load(&args.scene)?;
-    let Some(hull) = hull::from_scene(&loaded)? else {
+    let Some(hull) = world::ship_hull(&loaded)? else {
         bail!(
             "{} has no [ship]: there is no hull to compare round",
             loaded.origin

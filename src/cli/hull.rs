@@ -5,10 +5,11 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 
-use packice::hull::{self, ShipHull, stl};
+use packice::hull::{ShipHull, stl};
 use packice::hydrostatics::{self, Hydrostatics, Particulars};
 use packice::open_water;
 use packice::output::hull_view;
+use packice::run::world;
 use packice::scene::{self, LoadedScene};
 
 /// Arguments of `packice hull`.
@@ -55,7 +56,7 @@ pub struct OpenWaterArgs {
 
 fn load_hull(name: &str) -> Result<(LoadedScene, ShipHull, f64)> {
     let loaded = scene::load(name)?;
-    let Some(hull) = hull::from_scene(&loaded)? else {
+    let Some(hull) = world::ship_hull(&loaded)? else {
         bail!(
             "{} has no [ship]: there is no hull to work on",
             loaded.origin

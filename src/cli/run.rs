@@ -10,16 +10,17 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use anyhow::{Context, Result, bail};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use packice::hull::{self, ShipHull};
+use packice::hull::ShipHull;
 use packice::ice_field::{self, FieldSpec, IceField};
 use packice::math::{Real, Vector3};
 use packice::open_water;
 use packice::output::Activity;
 use packice::output::run_view;
-use packice::output::vtk::{self, PvdEntry};
-use packice::run::checkpoint::{FrameLog, SpeedCheckpoint};
+use packice::output::vtk;
+use packice::run::checkpoint::{FrameEntry, FrameLog, SpeedCheckpoint};
 use packice::run::prepared::Prepared;
 use packice::run::speed::{Advance, SpeedRun, SpeedRunner};
+use packice::run::world;
 use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
 
 use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};
@@ -274,7 +275,7 @@ pub fn run(args: Args) -> Result<()> {
     if !errors.is_empty() {
         bail!("{}", errors.join("\n"));
     }
-    if summary.speeds.iter().any(|r| !r.finished) {
+    if summary.speeds.iter().any(|r| !r.run.finished) {
         bail!(
             "interrupted: the partial results are in `{}`; `packice run --resume {}` continues",
             out.display(),
@@ -304,7 +305,7 @@ pub(super) fn scene_parts(
 ) -> Result<(ShipHull, IceField, Vec<open_water::OpenWaterPoint>)> {
     let s = &loaded.scene;
     let ship = s.ship.as_ref().context("the scene has no [ship]")?;
-    let hull = hull::from_scene(loaded)?.context("a ship has a hull")?;
+    let hull = world::ship_hull(loaded)?.context("a ship has a hull")?;
     let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
     let kg = ship
         .kg_m
@@ -449,7 +450,7 @@ pub(super) fn write_frame(
         };
         vtk::write_mesh(&shared.hull.mesh, &pose, Some(&load), &dir.join(&hull))?;
         for (part, file) in [(0, floes), (1, hull)] {
-            frames.entries.push(PvdEntry {
+            frames.entries.push(FrameEntry {
                 time_s: t,
                 part,
                 file: format!("frames/{tag}/{file}"),
@@ -505,12 +506,13 @@ pub(super) fn print_table(summary: &Summary, thickness_m: Real) {
     );
     for r in &summary.speeds {
         let ice = r
+            .run
             .ice_resistance_n
             .map_or("-".to_owned(), |m| format!("{:.2} ± {:.2}", m.mean, m.ci95));
         let total = r
             .total_resistance_n
             .map_or("-".to_owned(), |t| format!("{t:.2}"));
-        let channel = r.channel.map_or("-".to_owned(), |c| {
+        let channel = r.run.channel.map_or("-".to_owned(), |c| {
             format!(
                 "{:.2} / {:.2}",
                 c.track_concentration, c.beside_concentration
@@ -518,28 +520,32 @@ pub(super) fn print_table(summary: &Summary, thickness_m: Real) {
         });
         println!(
             "{:>7.3}  {:>6.3}  {:>17}  {:>11.2}  {:>9}  {:>13}  {:>8}  {:>8.1}  {:>13}{}",
-            r.speed_mps,
+            r.run.speed_mps,
             r.froude,
             ice,
             r.open_water_resistance_n,
             total,
-            if r.window_s.1 > r.window_s.0 {
-                format!("{:.2}-{:.2}", r.window_s.0, r.window_s.1)
+            if r.run.window_s.1 > r.run.window_s.0 {
+                format!("{:.2}-{:.2}", r.run.window_s.0, r.run.window_s.1)
             } else {
                 "-".to_owned()
             },
-            r.steps,
-            r.wall_s,
+            r.run.steps,
+            r.run.wall_s,
             channel,
-            if r.finished { "" } else { "  (interrupted)" }
+            if r.run.finished {
+                ""
+            } else {
+                "  (interrupted)"
+            }
         );
-        if r.max_hull_overlap_m > 0.25 * thickness_m {
+        if r.run.max_hull_overlap_m > 0.25 * thickness_m {
             println!(
                 "         warning: a floe reached {:.2e} m into the hull (over h/4)",
-                r.max_hull_overlap_m
+                r.run.max_hull_overlap_m
             );
         }
-        if let Some(e) = &r.energy {
+        if let Some(e) = &r.run.energy {
             println!("         {}", energy_line(e));
         }
     }

@@ -9,16 +9,12 @@ use anyhow::{Context, Result, bail};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use packice::dem::counters::StageSeconds;
-use packice::dem::energy::EnergyAudit;
 use packice::hull::ShipHull;
 use packice::ice_field::IceField;
 use packice::math::GRAVITY_MPS2;
-use packice::run::channel::ChannelReport;
 use packice::run::coupled::CoupledReport;
 use packice::run::speed::SpeedRun;
 use packice::scene::{self, LoadedScene, Positive, SceneOrigin};
-use packice::stats::MeanWithInterval;
 
 /// What a run was started with, kept in its folder for `--resume`.
 #[derive(Serialize, Deserialize)]
@@ -113,12 +109,15 @@ pub fn write_resolved_scene(
     std::fs::write(path, text).with_context(|| format!("writing `{}`", path.display()))
 }
 
-/// One speed's line of `summary.json`.
+/// One speed's line of `summary.json`: the speed's outcome (its time series left to
+/// `timeseries_*.csv`) with the resistances it adds up to and, in the coupled mode, what the
+/// CFD gave.
 #[derive(Clone, Serialize, Deserialize)]
 pub struct SpeedSummary {
-    pub speed_mps: f64,
+    /// The speed's outcome, its fields at the top level of the line.
+    #[serde(flatten)]
+    pub run: SpeedRun,
     pub froude: f64,
-    pub ice_resistance_n: Option<MeanWithInterval>,
     /// The open-water resistance the total uses: Holtrop-Mennen on an embedded flow, the
     /// CFD's mean in the coupled mode (Holtrop-Mennen there too until the CFD has one).
     pub open_water_resistance_n: f64,
@@ -126,37 +125,10 @@ pub struct SpeedSummary {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub holtrop_mennen_n: Option<f64>,
     pub total_resistance_n: Option<f64>,
-    pub window_s: (f64, f64),
-    pub wall_s: f64,
-    pub steps: usize,
-    pub dt_s: f64,
-    pub finished: bool,
-    pub max_hull_overlap_m: f64,
-    pub floes: usize,
-    pub ice_mass_kg: (f64, f64),
-    pub channel: Option<ChannelReport>,
-    pub floe_steps: (u64, u64),
-    pub neighbour_builds: usize,
-    /// Woken floes given their neighbour rows without a build (absent in older folders).
-    #[serde(default)]
-    pub woken_rows: usize,
-    pub coast_violations: usize,
-    /// Floes frozen at the end, out of the hull's reach (absent in older folders).
-    #[serde(default)]
-    pub floes_frozen: usize,
-    /// Frozen floes found within the hull's reach at its searches, since the last restart
-    /// (should be 0; absent in older folders).
-    #[serde(default)]
-    pub frozen_near_hull: usize,
-    pub stage_seconds: StageSeconds,
     /// The coupled mode's CFD open-water resistance and what the coupling did (absent in
     /// runs on an embedded flow).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coupled: Option<CoupledReport>,
-    /// The ice's energy balance over the speed: the hull's work against where it went, and
-    /// the residual (absent in older folders).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub energy: Option<EnergyAudit>,
 }
 
 impl SpeedSummary {
@@ -173,30 +145,15 @@ impl SpeedSummary {
             .and_then(|c| c.open_water_cfd_n)
             .map_or(holtrop_mennen_n, |m| m.mean);
         SpeedSummary {
-            speed_mps: r.speed_mps,
+            run: SpeedRun {
+                samples: Vec::new(),
+                ..r.clone()
+            },
             froude: r.speed_mps / (GRAVITY_MPS2 * lpp_m).sqrt(),
-            ice_resistance_n: r.ice_resistance_n,
             open_water_resistance_n: open_water,
             holtrop_mennen_n: Some(holtrop_mennen_n),
             total_resistance_n: r.ice_resistance_n.map(|m| m.mean + open_water),
-            window_s: r.window_s,
-            wall_s: r.wall_s,
-            steps: r.steps,
-            dt_s: r.dt_s,
-            finished: r.finished,
-            max_hull_overlap_m: r.max_hull_overlap_m,
-            floes: r.floes,
-            ice_mass_kg: r.ice_mass_kg,
-            channel: r.channel,
-            floe_steps: r.floe_steps,
-            neighbour_builds: r.neighbour_builds,
-            woken_rows: r.woken_rows,
-            coast_violations: r.coast_violations,
-            floes_frozen: r.floes_frozen,
-            frozen_near_hull: r.frozen_near_hull,
-            stage_seconds: r.stage_seconds,
             coupled,
-            energy: r.energy,
         }
     }
 }

@@ -14,10 +14,9 @@ pub use mesh::{DEGENERATE_AREA_FRACTION, HullMesh, MeshBuilder};
 pub use offsets::Offsets;
 pub use parametric::{BulkerHull, ParametricHull};
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::math::Real;
-use crate::scene::{Hull, LoadedScene};
 
 /// What can be wrong with a hull.
 #[derive(Debug, thiserror::Error)]
@@ -67,39 +66,35 @@ pub struct ShipHull {
     pub parametric: Option<ParametricHull>,
 }
 
-/// Builds (parametric) or reads and checks (STL) the hull a scene names.
-pub fn from_scene(loaded: &LoadedScene) -> Result<Option<ShipHull>, HullError> {
-    let Some(ship) = &loaded.scene.ship else {
-        return Ok(None);
-    };
-    match &ship.hull {
-        Hull::Parametric { .. } => {
-            let spec = ParametricHull::from_scene(&ship.hull).expect("a parametric hull");
-            let hull = BulkerHull::build(&spec)?;
-            Ok(Some(ShipHull {
-                mesh: hull.mesh,
-                lpp_m: spec.lpp_m,
-                beam_m: spec.beam_m,
-                draft_m: spec.draft_m,
-                depth_m: spec.depth_m,
-                origin: "parametric hull".to_owned(),
-                parametric: Some(spec),
-            }))
-        }
-        Hull::Stl { path, draft_m } => {
-            let path = loaded.base_dir().join(path);
-            let mesh = stl::read(&path)?;
-            let (lo, hi) = mesh.bounds();
-            let wl = submerged::waterline_extent(&mesh, draft_m.get());
-            Ok(Some(ShipHull {
-                mesh,
-                lpp_m: wl.0,
-                beam_m: wl.1,
-                draft_m: draft_m.get(),
-                depth_m: hi.z - lo.z,
-                origin: path.display().to_string(),
-                parametric: None,
-            }))
-        }
+impl ShipHull {
+    /// Builds the parametric hull `spec` describes.
+    pub fn parametric(spec: ParametricHull) -> Result<Self, HullError> {
+        let hull = BulkerHull::build(&spec)?;
+        Ok(ShipHull {
+            mesh: hull.mesh,
+            lpp_m: spec.lpp_m,
+            beam_m: spec.beam_m,
+            draft_m: spec.draft_m,
+            depth_m: spec.depth_m,
+            origin: "parametric hull".to_owned(),
+            parametric: Some(spec),
+        })
+    }
+
+    /// Reads and checks the STL hull at `path`, floating at `draft_m` (m above its lowest
+    /// point): its length and breadth are its waterline's there.
+    pub fn from_stl(path: &Path, draft_m: Real) -> Result<Self, HullError> {
+        let mesh = stl::read(path)?;
+        let (lo, hi) = mesh.bounds();
+        let wl = submerged::waterline_extent(&mesh, draft_m);
+        Ok(ShipHull {
+            mesh,
+            lpp_m: wl.0,
+            beam_m: wl.1,
+            draft_m,
+            depth_m: hi.z - lo.z,
+            origin: path.display().to_string(),
+            parametric: None,
+        })
     }
 }

@@ -54,34 +54,6 @@ pub struct ParametricHull {
     pub stations: usize,
 }
 
-impl ParametricHull {
-    /// The parametric hull a scene's `[ship.hull]` describes (`None` for an STL hull).
-    pub fn from_scene(hull: &crate::scene::Hull) -> Option<Self> {
-        match hull {
-            crate::scene::Hull::Parametric {
-                loa_m,
-                lpp_m,
-                beam_m,
-                depth_m,
-                draft_m,
-                block_coefficient,
-                midship_coefficient,
-                stations,
-            } => Some(ParametricHull {
-                loa_m: loa_m.get(),
-                lpp_m: lpp_m.get(),
-                beam_m: beam_m.get(),
-                depth_m: depth_m.get(),
-                draft_m: draft_m.get(),
-                block_coefficient: block_coefficient.get(),
-                midship_coefficient: midship_coefficient.get(),
-                stations: *stations,
-            }),
-            crate::scene::Hull::Stl { .. } => None,
-        }
-    }
-}
-
 /// A built parametric hull.
 #[derive(Clone, Debug)]
 pub struct BulkerHull {

@@ -34,6 +34,7 @@ use crate::hull::HullMesh;
 use crate::ice_field::IceField;
 use crate::math::{Pose, Real, Rotation, Vector3};
 use crate::output::Activity;
+use crate::run::checkpoint::FrameEntry;
 use crate::{Error, Result};
 
 /// Uncompressed bytes per compressed block.
@@ -436,21 +437,9 @@ fn write_polydata(data: &PolyData, path: &Path) -> Result<()> {
     out.flush().map_err(io)
 }
 
-/// One dataset of a `.pvd` collection: its time, its part number and its file (relative to
-/// the collection).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct PvdEntry {
-    /// Simulated time, s.
-    pub time_s: Real,
-    /// Part (0: floes, 1: hull).
-    pub part: u32,
-    /// File name relative to the `.pvd`.
-    pub file: String,
-}
-
 /// Writes a ParaView collection of `entries`, atomically: to a temporary file beside `path`,
 /// then renamed over it, so that a reader (ParaView watching a run) never sees half of one.
-pub fn write_pvd(entries: &[PvdEntry], path: &Path) -> Result<()> {
+pub fn write_pvd(entries: &[FrameEntry], path: &Path) -> Result<()> {
     let mut text = String::from(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n",
     );
@@ -507,7 +496,7 @@ mod tests {
     fn a_collection_is_replaced_whole_and_leaves_no_temporary_file() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("frames_U0.500.pvd");
-        let entry = |k: usize| PvdEntry {
+        let entry = |k: usize| FrameEntry {
             time_s: 0.5 * k as Real,
             part: 0,
             file: format!("frames/U0.500/floes_{k:04}.vtp"),

@@ -7,7 +7,6 @@ use serde::{Deserialize, Serialize};
 use super::speed::{Progress, SpeedRunner};
 use crate::dem::floes::FloeSimState;
 use crate::math::Real;
-use crate::output::vtk::PvdEntry;
 use crate::{Error, Result};
 
 /// The format of the floe state in a checkpoint, raised whenever it changes: 2 since the
@@ -50,7 +49,19 @@ pub struct FrameLog {
     /// Simulated time of the next frame, s.
     pub next_s: Real,
     /// The collection so far.
-    pub entries: Vec<PvdEntry>,
+    pub entries: Vec<FrameEntry>,
+}
+
+/// One frame file written: its time, its part and its file name, as a `.pvd` collection lists
+/// it ([`crate::output::vtk::write_pvd`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrameEntry {
+    /// Simulated time, s.
+    pub time_s: Real,
+    /// Part (0: floes, 1: hull).
+    pub part: u32,
+    /// File name relative to the `.pvd`.
+    pub file: String,
 }
 
 impl SpeedCheckpoint {

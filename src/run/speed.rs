@@ -65,7 +65,9 @@ pub struct Sample {
 pub struct SpeedRun {
     /// Ship speed, m/s.
     pub speed_mps: Real,
-    /// Recorded samples, one per coupling interval.
+    /// Recorded samples, one per coupling interval (not in `summary.json`, whose line of a
+    /// speed leaves them to the time series).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub samples: Vec<Sample>,
     /// Mean ice resistance (-x force on the hull) with its 95 % interval over the window.
     pub ice_resistance_n: Option<MeanWithInterval>,
@@ -106,7 +108,7 @@ pub struct SpeedRun {
     /// Whether the speed ran to its end (not stopped).
     pub finished: bool,
     /// The ice's energy balance over the whole speed (see [`crate::dem::energy`]).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy: Option<EnergyAudit>,
 }
 

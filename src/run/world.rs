@@ -10,11 +10,54 @@ use crate::dem::hull_contact::MeshCollider;
 use crate::dem::spheres::SphereInteractions;
 use crate::dem::walls::Wall;
 use crate::fluid::floe_forces::HydroCoefficients;
-use crate::hull::ShipHull;
+use crate::hull::{HullError, ParametricHull, ShipHull};
 use crate::ice_field::IceField;
 use crate::math::{GRAVITY_MPS2, Point3, Pose, Real, Rotation, Vector3};
-use crate::scene::{self, ContactModel, PairMaterial, Scene};
+use crate::scene::{self, ContactModel, LoadedScene, PairMaterial, Scene};
 use crate::{Error, Result};
+
+/// Builds (parametric) or reads and checks (STL, relative to the scene's folder) the hull a
+/// scene names; `None` for a scene without a ship.
+pub fn ship_hull(loaded: &LoadedScene) -> std::result::Result<Option<ShipHull>, HullError> {
+    let Some(ship) = &loaded.scene.ship else {
+        return Ok(None);
+    };
+    let hull = match &ship.hull {
+        scene::Hull::Parametric { .. } => {
+            ShipHull::parametric(parametric_hull(&ship.hull).expect("a parametric hull"))?
+        }
+        scene::Hull::Stl { path, draft_m } => {
+            ShipHull::from_stl(&loaded.base_dir().join(path), draft_m.get())?
+        }
+    };
+    Ok(Some(hull))
+}
+
+/// The parametric hull a scene's `[ship.hull]` describes (`None` for an STL hull).
+pub fn parametric_hull(hull: &scene::Hull) -> Option<ParametricHull> {
+    match hull {
+        scene::Hull::Parametric {
+            loa_m,
+            lpp_m,
+            beam_m,
+            depth_m,
+            draft_m,
+            block_coefficient,
+            midship_coefficient,
+            stations,
+        } => Some(ParametricHull {
+            loa_m: loa_m.get(),
+            lpp_m: lpp_m.get(),
+            beam_m: beam_m.get(),
+            depth_m: depth_m.get(),
+            draft_m: draft_m.get(),
+            block_coefficient: block_coefficient.get(),
+            midship_coefficient: midship_coefficient.get(),
+            stations: *stations,
+        }),
+        scene::Hull::Stl { .. } => None,
+    }
+}
 
 /// The ice's elastic constants.
 pub fn ice_elastic(s: &Scene) -> Elastic {

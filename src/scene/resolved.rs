@@ -77,7 +77,7 @@ mod tests {
     fn every_builtin_scene_resolves_and_reads_back_equal() {
         for b in BUILTIN_SCENES {
             let loaded = load(b.name).unwrap();
-            let hull = crate::hull::from_scene(&loaded).unwrap().unwrap();
+            let hull = crate::run::world::ship_hull(&loaded).unwrap().unwrap();
             let resolved = loaded.resolved(&hull);
             let ship = resolved.ship.as_ref().unwrap();
             assert_eq!(
@@ -108,7 +108,7 @@ mod tests {
     #[test]
     fn relative_paths_become_absolute_and_any_seed_reads_back() {
         let mut loaded = load("quick").unwrap();
-        let hull = crate::hull::from_scene(&loaded).unwrap().unwrap();
+        let hull = crate::run::world::ship_hull(&loaded).unwrap().unwrap();
         loaded.origin = SceneOrigin::File(PathBuf::from("some/where/scene.toml"));
         if let Some(ship) = &mut loaded.scene.ship {
             ship.hull = Hull::Stl {
