@@ -9,6 +9,10 @@
 //!   square to the track).
 //! - Ice beside the track that the hull never touches: an ice resistance of exactly 0 with an
 //!   interval of 0.
+//! - A channel of floes the flat bow bulldozes: over the averaging window, the force the run
+//!   reports on the hull is the rate of momentum the ice gains less the water's force on it
+//!   (Newton's third law between the floes, and the leapfrog's exact momentum update), the
+//!   floes kept off the tank's walls.
 
 mod common;
 
@@ -16,9 +20,9 @@ use packice::fluid::floe_forces::HydroCoefficients;
 use packice::geometry::OrientedRect;
 use packice::hull::stl;
 use packice::ice_field::{self, FieldSpec, GeneratedFloe};
-use packice::math::{Point2, Vector2};
+use packice::math::{Point2, Vector2, Vector3};
 use packice::run::prepared::Prepared;
-use packice::run::speed::{SpeedRun, run_speed};
+use packice::run::speed::{SpeedRun, SpeedRunner, run_speed};
 use packice::run::world;
 use packice::scene;
 
@@ -115,15 +119,25 @@ fn box_stl(dir: &std::path::Path) -> String {
     path.to_str().unwrap().replace('\\', "/")
 }
 
+/// Loads the scene `text`: the scene, its hull and its field (generated from the scene, then
+/// changed by `edit`).
+fn set_up(
+    text: &str,
+    edit: impl FnOnce(&mut ice_field::IceField),
+) -> (scene::Scene, packice::hull::ShipHull, ice_field::IceField) {
+    let loaded = scene::parse(text, scene::SceneOrigin::Builtin("box-ship")).unwrap();
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
+    let s = loaded.scene;
+    let mut field = ice_field::generate(&FieldSpec::from_scene(&s), s.seed).unwrap();
+    edit(&mut field);
+    (s, hull, field)
+}
+
 /// Runs the scene `text` on `field` (generated from the scene, then changed by `edit`).
 fn sail(text: &str, edit: impl FnOnce(&mut ice_field::IceField)) -> SpeedRun {
-    let loaded = scene::parse(text, scene::SceneOrigin::Builtin("box-ship")).unwrap();
-    let s = &loaded.scene;
-    let hull = world::ship_hull(&loaded).unwrap().unwrap();
-    let mut field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
-    edit(&mut field);
-    let prepared = Prepared::new(s, &hull, &field).unwrap();
-    run_speed(s, &hull, &field, &prepared, SPEED_MPS, None).unwrap()
+    let (s, hull, field) = set_up(text, edit);
+    let prepared = Prepared::new(&s, &hull, &field).unwrap();
+    run_speed(&s, &hull, &field, &prepared, SPEED_MPS, None).unwrap()
 }
 
 #[test]
@@ -206,4 +220,154 @@ fn ice_the_hull_never_touches_gives_exactly_zero_resistance() {
         .ice_resistance_n
         .expect("the whole hull was in the ice's x range");
     assert_eq!((r.mean, r.ci95), (0.0, 0.0), "{r:?}");
+}
+
+/// What one DEM step gave the ice, summed over the floes.
+struct StepBook {
+    t_s: f64,
+    /// The floes' momentum at the step's end, with their added mass's, kg m/s.
+    momentum: Vector3,
+    /// The water's force on the floes the step moved, N.
+    water_n: Vector3,
+    /// The ice's force on the hull, N.
+    on_hull_n: Vector3,
+    /// The contact forces on the floes the step moved, N: the hull's, the walls' and the
+    /// floes' among themselves (which cancel).
+    contacts_n: Vector3,
+    /// The least distance of a floe's centre from a tank wall, m.
+    wall_clearance_m: f64,
+}
+
+#[test]
+fn the_force_on_the_hull_is_the_ice_momentum_rate_less_the_water_force() {
+    let dir = tempfile::tempdir().unwrap();
+    // A channel of floes 1 m wide in the 2 m tank: the window (the whole hull in the ice's x
+    // range) is 2.4-3.9 s, while the bow pushes a growing heap of floes. Every floe that
+    // moves is stepped (no coasting, no freezing); a longer step than the other cases', as
+    // only the balance matters here.
+    let text = box_scene(&box_stl(dir.path()), (1.2, 1.5), (-0.5, 0.5), 0.5)
+        + "\n[time]\ndt_safety_factor = 0.5\ncoasting = false\nregion_of_influence = false\n";
+    let (s, hull, field) = set_up(&text, |_| {});
+    assert!(field.floes.len() > 60, "{} floes", field.floes.len());
+    let prepared = Prepared::new(&s, &hull, &field).unwrap();
+    let mut runner = SpeedRunner::new(&s, &hull, &field, &prepared, SPEED_MPS, None).unwrap();
+    let half_width = 0.5 * s.tank.width_m.get();
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let book = |runner: &SpeedRunner| {
+        let sim = &runner.sim;
+        let b = &sim.bodies;
+        let mut step = StepBook {
+            t_s: sim.time,
+            momentum: Vector3::zeros(),
+            water_n: Vector3::zeros(),
+            on_hull_n: sim.hull_forces.force,
+            contacts_n: Vector3::zeros(),
+            wall_clearance_m: f64::INFINITY,
+        };
+        for k in 0..b.len() {
+            // With the added mass (the water a floe carries, which the integrator moves
+            // with it: `velocity_kick`) along each axis.
+            let added = b.added_mass.get(k).copied().unwrap_or_default();
+            step.momentum += b.v[k].component_mul(&(Vector3::repeat(b.mass[k]) + added));
+            step.water_n += sim.fluid_force(k);
+            step.contacts_n += sim.contact_force(k);
+            step.wall_clearance_m = step.wall_clearance_m.min(half_width - b.x[k].y.abs());
+        }
+        step
+    };
+    let mut steps = vec![book(&runner)];
+    while runner.advance(1, &stop).unwrap() != packice::run::speed::Advance::Finished {
+        steps.push(book(&runner));
+    }
+    steps.push(book(&runner));
+    let dt = runner.sim.dt;
+    let run = runner.finish();
+    let r = run.ice_resistance_n.expect("the whole hull was in the ice");
+
+    // The intervals the reported mean averages: the window's, less the first few that the
+    // block average leaves out.
+    let tau = run.samples[1].t_s - run.samples[0].t_s;
+    let in_window: Vec<_> = run
+        .samples
+        .iter()
+        .filter(|x| x.t_s >= run.window_s.0 && x.t_s <= run.window_s.1)
+        .collect();
+    let blocks = packice::stats::BLOCKS.min(in_window.len() / 2);
+    let used = &in_window[in_window.len() % blocks..];
+    let (t0, t1) = (used[0].t_s - tau, used[used.len() - 1].t_s);
+    let of_samples = -used.iter().map(|x| x.ice_force_n[0]).sum::<f64>() / used.len() as f64;
+    assert!(
+        (r.mean - of_samples).abs() < 1e-9 * r.mean.abs(),
+        "reported {} N, the mean of its intervals {of_samples} N",
+        r.mean
+    );
+
+    // The same window, step by step: the steps ending in (t0, t1].
+    let half = 0.5 * dt;
+    let first = steps.iter().position(|x| x.t_s > t0 + half).unwrap();
+    let last = steps.iter().rposition(|x| x.t_s < t1 + half).unwrap();
+    let window = &steps[first..=last];
+    let duration = window.len() as f64 * dt;
+    assert!(
+        (duration - (t1 - t0)).abs() < half,
+        "{duration} s against {} s",
+        t1 - t0
+    );
+    let on_hull = window.iter().map(|x| x.on_hull_n).sum::<Vector3>() / window.len() as f64;
+    let water = window.iter().map(|x| x.water_n).sum::<Vector3>() / window.len() as f64;
+    let contacts = window.iter().map(|x| x.contacts_n).sum::<Vector3>() / window.len() as f64;
+    let momentum_rate = (steps[last].momentum - steps[first - 1].momentum) / duration;
+    let clearance = steps
+        .iter()
+        .map(|x| x.wall_clearance_m)
+        .fold(f64::INFINITY, f64::min);
+    println!(
+        "window {t0:.3}-{t1:.3} s, {} steps: resistance {:.4} N (run {:.4} +- {:.4} N); ice \
+         momentum rate {:.4} N, water on the ice {:.4} N (x); floes at least {clearance:.3} m \
+         from a wall",
+        window.len(),
+        -on_hull.x,
+        r.mean,
+        r.ci95,
+        momentum_rate.x,
+        water.x,
+    );
+    assert!(
+        clearance > 0.2,
+        "a floe came {clearance} m near a wall, whose force the balance leaves out"
+    );
+    // Newton's third law: the contacts on the floes add up to the hull's (the floes' among
+    // themselves cancel; a floe woken in a step feels its contacts from the next).
+    for d in 0..3 {
+        assert!(
+            (contacts[d] + on_hull[d]).abs() < 1e-3 * r.mean,
+            "axis {d}: contacts on the ice {} N, on the hull {} N",
+            contacts[d],
+            on_hull[d]
+        );
+    }
+    // The water is a good share of the balance: leaving it out fails the test.
+    assert!(
+        water.x < -0.1 * r.mean,
+        "water {} N, resistance {} N",
+        water.x,
+        r.mean
+    );
+    // Force on the ice = rate of its momentum, in x and y: the hull's (minus the force on
+    // the hull) and the water's, the momentum with the added mass's. The tolerance, 0.1 % of
+    // the resistance, holds the window's two half steps at its ends (the leapfrog's kicks
+    // straddle them) and the floes put to sleep (each loses at most m x 1 mm/s).
+    let mass = field.floes.len() as f64 * RHO_ICE * FLOE_M * FLOE_M * THICKNESS_M;
+    let tolerance = 1e-3 * r.mean + mass * 1e-3 / duration;
+    for d in 0..2 {
+        let balance = -on_hull[d] + water[d] - momentum_rate[d];
+        assert!(
+            balance.abs() < tolerance,
+            "axis {d}: hull {} N + water {} N - momentum rate {} N = {balance} N (tolerance \
+             {tolerance} N)",
+            -on_hull[d],
+            water[d],
+            momentum_rate[d]
+        );
+    }
 }

@@ -165,4 +165,17 @@ impl FloeSim {
         }
         self.bodies.f[k] - self.gravity * self.bodies.mass[k] - self.held.force[k].0
     }
+
+    /// The external (fluid) force on floe `k` in the last force stage, N: the force the
+    /// stage held or evaluated for it. Zero for a floe the stage did not step, as in
+    /// [`Self::contact_force`].
+    pub fn fluid_force(&self, k: usize) -> Vector3 {
+        let a = &self.activity;
+        let stepped =
+            a.active.get(k).copied().unwrap_or(false) && !a.coasting[k] && !self.held.stale[k];
+        if !stepped {
+            return Vector3::zeros();
+        }
+        self.held.force[k].0
+    }
 }
