@@ -150,3 +150,64 @@ fn a_gzipped_recording_reads_as_its_json() {
     let e = packice::fluid::sampled::Recording::read(&gz).unwrap_err();
     assert!(e.to_string().contains("flow_U1.304.json.gz"), "{e}");
 }
+
+#[test]
+fn the_gap_ahead_of_the_coarse_stem_is_filled_with_water_and_the_hull_is_not() {
+    // The coarse CFD's bow wave is mixed water at the floes' depth 0.25-0.55 m ahead of the
+    // stem (x = 4.82 m from the AP), |y| <= 0.4 m: the recording holds no sample there.
+    let r = shipped_recordings()
+        .unwrap()
+        .into_iter()
+        .find(|r| r.speed_mps == 1.304)
+        .unwrap();
+    let loaded = packice::scene::load("quick").unwrap();
+    let hull = packice::run::world::ship_hull(&loaded).unwrap().unwrap();
+    let section = packice::hull::waterplane::WaterplaneSection::new(&hull.mesh, hull.draft_m);
+    let raw = r.field();
+    let mut field = raw.clone();
+    let filled = field.fill_water_gaps(|x, y| section.contains(x, y));
+    let hole: Vec<usize> = (0..raw.grid.len())
+        .filter(|&k| {
+            let (x, y) = raw.grid.node(k);
+            (5.05..5.4).contains(&x) && y.abs() <= 0.4 + 1e-9 && raw.velocity[k].is_none()
+        })
+        .collect();
+    assert!(hole.len() >= 15, "{} nodes of the hole", hole.len());
+    println!(
+        "{filled} nodes filled, {} of them ahead of the stem",
+        hole.len()
+    );
+    let sampled_eta: Vec<f64> = (0..raw.grid.len())
+        .filter(|&k| {
+            let (x, y) = raw.grid.node(k);
+            (4.5..5.8).contains(&x) && y.abs() < 1.0
+        })
+        .filter_map(|k| raw.surface_z[k])
+        .collect();
+    let (lo, hi) = sampled_eta
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &z| {
+            (a.0.min(z), a.1.max(z))
+        });
+    for &k in &hole {
+        let (v, z) = (field.velocity[k].unwrap(), field.surface_z[k].unwrap());
+        // Pushed forwards in the bow wave, between the heights around it.
+        assert!(
+            v.x > 0.0 && (lo..=hi).contains(&z),
+            "node {k}: {v:?}, {z} m"
+        );
+    }
+    for k in 0..raw.grid.len() {
+        let (x, y) = raw.grid.node(k);
+        if section.contains(x, y) && raw.velocity[k].is_none() {
+            assert!(field.velocity[k].is_none(), "({x}, {y}) is inside the hull");
+        }
+    }
+    // Every node filled lies within 0.6 m of the hull (no water made far from it).
+    for k in 0..raw.grid.len() {
+        if raw.velocity[k].is_none() && field.velocity[k].is_some() {
+            let (x, y) = raw.grid.node(k);
+            assert!((-0.6..5.5).contains(&x) && y.abs() < 1.0, "({x}, {y})");
+        }
+    }
+}

@@ -58,7 +58,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let path = match (&args.recording, &s.flow) {
         (Some(p), _) => Some(p.clone()),
-        (None, Flow::Recorded { path }) => path.clone(),
+        (None, Flow::Recorded { path, .. }) => path.clone(),
         (None, _) => None,
     };
     let recordings = load_recordings(path.as_deref())?;

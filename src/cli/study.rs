@@ -278,7 +278,7 @@ fn time_left(made: &[Result<StudyRun>], wall_s: Real, left: usize, lanes: usize)
 /// The scene text with, for a recorded flow, a last comment line holding its recordings'
 /// fingerprint: the text is the key of a saved run, and the recordings at a path may change.
 fn with_flow_fingerprint(mut text: String, flow: &Flow) -> Result<String> {
-    if let Flow::Recorded { path } = flow {
+    if let Flow::Recorded { path, .. } = flow {
         let print = recordings_fingerprint(path.as_deref())?;
         if !text.ends_with('\n') {
             text.push('\n');

@@ -9,6 +9,7 @@
 
 pub mod floe_forces;
 pub mod flow_lines;
+pub mod gap_fill;
 pub mod hull_flow;
 pub mod panel;
 pub mod sampled;

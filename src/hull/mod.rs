@@ -9,6 +9,7 @@ mod offsets;
 mod parametric;
 pub mod stl;
 pub mod submerged;
+pub mod waterplane;
 
 pub use mesh::{DEGENERATE_AREA_FRACTION, HullMesh, MeshBuilder};
 pub use offsets::Offsets;

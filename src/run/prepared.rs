@@ -36,7 +36,7 @@ impl Prepared {
             _ => None,
         };
         let recordings = match &scene.flow {
-            Flow::Recorded { path } => load_recordings(path.as_deref())?,
+            Flow::Recorded { path, .. } => load_recordings(path.as_deref())?,
             _ => Vec::new(),
         };
         Ok(Prepared {

@@ -26,6 +26,7 @@ use crate::fluid::floe_forces::FloeFluidForces;
 use crate::fluid::hull_flow::HullFlow;
 use crate::fluid::{FlowField, StillWater};
 use crate::hull::ShipHull;
+use crate::hull::waterplane::WaterplaneSection;
 use crate::hydrostatics::Particulars;
 use crate::ice_field::IceField;
 use crate::math::{Pose, Real, Vector2, Vector3};
@@ -256,7 +257,7 @@ impl SpeedRunner {
                     .ok_or_else(|| Error::Setup("the potential flow was not prepared".into()))?;
                 Box::new(HullFlow::with_table(table, speed, ap_x))
             }
-            Flow::Recorded { path } => {
+            Flow::Recorded { path, fill_gaps } => {
                 let source = recording_source(path.as_deref());
                 let recording = prepared.recording(speed).ok_or_else(|| {
                     Error::Setup(format!(
@@ -266,7 +267,12 @@ impl SpeedRunner {
                 })?;
                 check_replay(recording, &source, scene, hull, field)?;
                 let start = Vector2::new(ship.g.x - body.cog_body.x, ship.g.y);
-                Box::new(recording.replay(start))
+                let mut flow = recording.replay(start);
+                if *fill_gaps {
+                    let section = WaterplaneSection::new(&hull.mesh, hull.draft_m);
+                    flow.field.fill_water_gaps(|x, y| section.contains(x, y));
+                }
+                Box::new(flow)
             }
             // NOTE: the coupled driver replaces this with the CFD's samples every CFD step.
             Flow::Openfoam(_) => Box::new(StillWater),

@@ -451,6 +451,12 @@ pub enum Flow {
         /// CFD's open water around the paper's hull at its four speeds).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         path: Option<std::path::PathBuf>,
+        /// Fill the water the CFD could not sample between its samples (gaps enclosed by
+        /// samples and the hull, e.g. the coarse mesh's mixed water ahead of the stem) by
+        /// harmonic interpolation of their edges (`fluid::gap_fill`); off, a floe there feels
+        /// still water.
+        #[serde(default = "default_true")]
+        fill_gaps: bool,
     },
 }
 
@@ -461,10 +467,10 @@ impl Flow {
             Flow::Still => "still water".to_owned(),
             Flow::Potential => "the double-body potential flow".to_owned(),
             Flow::Openfoam(_) => "OpenFOAM's flow, coupled".to_owned(),
-            Flow::Recorded { path: None } => {
+            Flow::Recorded { path: None, .. } => {
                 "the shipped CFD recordings (coarse mesh, open water)".to_owned()
             }
-            Flow::Recorded { path: Some(p) } => format!("the flow recorded in {}", p.display()),
+            Flow::Recorded { path: Some(p), .. } => format!("the flow recorded in {}", p.display()),
         }
     }
 }

@@ -41,7 +41,10 @@ impl LoadedScene {
             let (lo, hi) = hull.mesh.bounds();
             s.resistance.min_window_m = Positive::new(hi.x - lo.x);
         }
-        if let Flow::Recorded { path: Some(path) } = &mut s.flow {
+        if let Flow::Recorded {
+            path: Some(path), ..
+        } = &mut s.flow
+        {
             *path = absolute(path);
         }
         s
@@ -118,6 +121,7 @@ mod tests {
         }
         loaded.scene.flow = Flow::Recorded {
             path: Some(PathBuf::from("flows")),
+            fill_gaps: true,
         };
         let resolved = loaded.resolved(&hull);
         let cwd = std::env::current_dir().unwrap();
@@ -128,7 +132,8 @@ mod tests {
         assert_eq!(
             resolved.flow,
             Flow::Recorded {
-                path: Some(cwd.join("flows"))
+                path: Some(cwd.join("flows")),
+                fill_gaps: true,
             }
         );
         let text = resolved.to_toml("").unwrap();
