@@ -18,7 +18,7 @@ use crate::math::{Real, Vector3};
 /// How floes touch each other and the walls (the hull always meets the composite spheres).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum FloeModel {
-    /// The paper's composite particle: sphere-sphere contacts (`floes/composite.rs`).
+    /// The paper's composite particle: sphere-sphere contacts (`floes/composite/`).
     #[default]
     Composite,
     /// One core rectangle swept by a sphere of radius h/2 per floe (`floes/plates.rs`, with

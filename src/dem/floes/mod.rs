@@ -10,7 +10,7 @@
 //! | bodies | [`crate::dem::bodies`] | the floes' poses, momenta and forces |
 //! | spheres | `pose.rs` | the floes' spheres, posed once per step |
 //! | activity | `activity.rs` | the awake, coasting and sleeping sets |
-//! | contacts | `contacts.rs` (`composite.rs`, `plates.rs`) | the contact model's lists, histories |
+//! | contacts | `contacts.rs` (`composite/`, `plates.rs`) | the contact model's lists, histories |
 //! | hull | `hull.rs` | the hull's broad phase and histories |
 //! | held forces | `held.rs` | the external (fluid) forces between evaluations |
 //!
