@@ -39,7 +39,8 @@ pub struct Args {
     /// recorded:PATH, the recordings in the file or folder PATH, e.g. another mesh level's),
     /// region (time.region_of_influence; off,on),
     /// pressure_gradient (ice.hydrodynamics.pressure_gradient; off,on), added_mass
-    /// (ice.hydrodynamics.added_mass; off,on).
+    /// (ice.hydrodynamics.added_mass; off,on), fill_gaps (flow.fill_gaps of a recorded or
+    /// coupled scene, e.g. quick-cfd; off,on).
     #[arg(long, value_parser = parse_knob)]
     knob: Knob,
     /// The values tried [default: the knob's, above].

@@ -520,6 +520,11 @@ pub struct OpenfoamFlow {
     /// hull's waterline are never sampled: about a tenth of the default grid on `quick`).
     #[serde(default = "default_min_sampled_fraction")]
     pub min_sampled_fraction: OpenFraction,
+    /// Fill the water the CFD could not sample between its samples for the floes, as a
+    /// recorded flow does (`flow.fill_gaps` of `recorded`; `fluid::gap_fill`); a recording
+    /// keeps the samples as they came.
+    #[serde(default = "default_true")]
+    pub fill_gaps: bool,
 }
 
 impl Default for OpenfoamFlow {
@@ -536,6 +541,7 @@ impl Default for OpenfoamFlow {
             record_after_s: default_record_after(),
             probes: Vec::new(),
             min_sampled_fraction: default_min_sampled_fraction(),
+            fill_gaps: true,
         }
     }
 }

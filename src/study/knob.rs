@@ -26,6 +26,9 @@ pub enum Knob {
     PressureGradient,
     /// `ice.hydrodynamics.added_mass`: the floes' added mass (off or on).
     AddedMass,
+    /// `flow.fill_gaps`: a sampled flow's water between its samples (off or on; a recorded
+    /// or coupled scene's).
+    FillGaps,
 }
 
 /// How a knob's reference value is chosen among the values tried.
@@ -41,7 +44,7 @@ enum Finest {
 
 impl Knob {
     /// Every knob, in the order `--help` lists them.
-    pub const ALL: [Knob; 8] = [
+    pub const ALL: [Knob; 9] = [
         Knob::Dt,
         Knob::FloeModel,
         Knob::SphereSpacing,
@@ -50,6 +53,7 @@ impl Knob {
         Knob::Region,
         Knob::PressureGradient,
         Knob::AddedMass,
+        Knob::FillGaps,
     ];
 
     /// The name on the command line.
@@ -63,6 +67,7 @@ impl Knob {
             Knob::Region => "region",
             Knob::PressureGradient => "pressure_gradient",
             Knob::AddedMass => "added_mass",
+            Knob::FillGaps => "fill_gaps",
         }
     }
 
@@ -82,6 +87,7 @@ impl Knob {
             Knob::Region => "time.region_of_influence",
             Knob::PressureGradient => "ice.hydrodynamics.pressure_gradient",
             Knob::AddedMass => "ice.hydrodynamics.added_mass",
+            Knob::FillGaps => "flow.fill_gaps",
         }
     }
 
@@ -122,7 +128,9 @@ impl Knob {
             Knob::SphereSpacing => &["0.5", "1.0"],
             Knob::FieldLength => &["6", "9", "12"],
             Knob::Flow => &["potential", "still"],
-            Knob::Region | Knob::PressureGradient | Knob::AddedMass => &["off", "on"],
+            Knob::Region | Knob::PressureGradient | Knob::AddedMass | Knob::FillGaps => {
+                &["off", "on"]
+            }
         }
     }
 
@@ -157,7 +165,7 @@ impl Knob {
             Knob::Flow => Finest::Named("recorded"),
             Knob::Region => Finest::Named("off"),
             // The complete force model is the reference.
-            Knob::PressureGradient | Knob::AddedMass => Finest::Named("on"),
+            Knob::PressureGradient | Knob::AddedMass | Knob::FillGaps => Finest::Named("on"),
         }
     }
 
@@ -194,7 +202,7 @@ impl Knob {
                 ));
             }
             Ok(match self {
-                Knob::Region | Knob::PressureGradient | Knob::AddedMass => {
+                Knob::Region | Knob::PressureGradient | Knob::AddedMass | Knob::FillGaps => {
                     toml::Value::Boolean(text == "on")
                 }
                 _ => toml::Value::String(text.to_owned()),

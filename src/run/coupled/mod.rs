@@ -48,6 +48,7 @@ use crate::coupling::motion::CfdFrame;
 use crate::coupling::protocol::{Body, HullMotion, Message, Symmetry};
 use crate::fluid::sampled::{FlowRecorder, RecordedHull};
 use crate::hull::ShipHull;
+use crate::hull::waterplane::WaterplaneSection;
 use crate::ice_field::IceField;
 use crate::math::{Real, Vector2, Vector3};
 use crate::scene::{DofModes, Flow, OpenfoamFlow, Scene};
@@ -90,6 +91,9 @@ pub struct CoupledSpeed {
     added: AddedMassEstimate,
     last_accel: (Vector3, Vector3),
     recorder: FlowRecorder,
+    /// The hull's section at its design waterline, when the floes' water has its gaps filled
+    /// (`flow.fill_gaps`).
+    gaps: Option<WaterplaneSection>,
     /// x the moving zone's front may reach in the CFD frame (the mesh's end), m.
     zone_room_x: Option<Real>,
     replied_at: Option<Instant>,
@@ -148,6 +152,9 @@ impl CoupledSpeed {
             symmetry: Symmetry::None,
             solver: (String::new(), 0),
             recorder: FlowRecorder::new(grid),
+            gaps: cfg
+                .fill_gaps
+                .then(|| WaterplaneSection::new(&hull.mesh, hull.draft_m)),
             layout: sample_layout(cfg, grid, false, field.spec.water_sampling_depth_m()),
             dofs,
             hull: RecordedHull::of(hull),

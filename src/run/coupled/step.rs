@@ -112,8 +112,12 @@ impl CoupledSpeed {
             Ok(read) => read,
             Err(why) => return fail(format!("step {}: {why}", step.index)),
         };
+        let mut water = field.clone();
+        if let Some(section) = &self.gaps {
+            water.fill_water_gaps(|x, y| section.contains(x, y));
+        }
         self.runner.set_flow(Box::new(ShipFrameFlow {
-            field: field.clone(),
+            field: water,
             origin: origin_now,
             t0: t_new,
             velocity: Vector2::new(v_ship.x, v_ship.y),
