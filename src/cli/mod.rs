@@ -8,6 +8,7 @@ pub mod generate;
 pub mod hull;
 pub mod run;
 pub mod run_folder;
+pub mod run_output;
 pub mod scene;
 pub mod serve;
 pub mod study;

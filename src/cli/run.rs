@@ -2,7 +2,7 @@
 //! as there are threads, each on its own thread: their DEM steps are too short to share
 //! well), each writing its time series, frames and pictures; the table comes at the end.
 
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -12,18 +12,17 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use packice::hull::ShipHull;
 use packice::ice_field::{self, FieldSpec, IceField};
-use packice::math::{Real, Vector3};
+use packice::math::Real;
 use packice::open_water;
-use packice::output::Activity;
 use packice::output::run_view;
-use packice::output::vtk;
-use packice::run::checkpoint::{FrameEntry, FrameLog, SpeedCheckpoint};
+use packice::run::checkpoint::{FrameLog, SpeedCheckpoint};
 use packice::run::prepared::Prepared;
 use packice::run::speed::{Advance, SpeedRun, SpeedRunner};
 use packice::run::world;
-use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH, Scene};
+use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH};
 
 use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};
+use super::run_output::{Shared, print_table, write_frame, write_timeseries};
 
 /// Raised by Ctrl-C: the speeds stop at their next coupling step and write what they have.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -72,106 +71,21 @@ pub struct Args {
     resume: Option<PathBuf>,
 }
 
-/// What one speed needs from the run.
-pub(super) struct Shared<'a> {
-    pub(super) scene: &'a Scene,
-    pub(super) hull: &'a ShipHull,
-    pub(super) field: &'a IceField,
-    pub(super) prepared: &'a Prepared,
-    pub(super) duration: Option<Real>,
-    pub(super) out: &'a Path,
-    pub(super) checkpoint_every_s: Real,
-}
-
+/// Runs `packice run`: the run folder (new, or the one resumed), the scene's parts, the
+/// speeds, then the summary and the table.
 pub fn run(args: Args) -> Result<()> {
     // A new run, or the interrupted one in --resume DIR.
     let (manifest, out) = match &args.resume {
-        Some(dir) => {
-            let manifest = RunManifest::read(dir)?;
-            if manifest.packice_version != env!("CARGO_PKG_VERSION") {
-                bail!(
-                    "the run in `{}` was started by packice {}; this is {}",
-                    dir.display(),
-                    manifest.packice_version,
-                    env!("CARGO_PKG_VERSION")
-                );
-            }
-            (manifest, dir.clone())
-        }
-        None => {
-            let loaded = scene::load_with(&args.scene, &args.set)?;
-            let Some(ship) = &loaded.scene.ship else {
-                bail!("{} has no [ship]: nothing to run", loaded.origin);
-            };
-            let speeds = args
-                .speeds
-                .clone()
-                .unwrap_or_else(|| ship.speeds_mps.iter().map(|v| v.get()).collect());
-            if let Some(v) = speeds.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
-                bail!("--speeds: {v} is not a positive speed");
-            }
-            if speeds.is_empty() {
-                bail!("--speeds: no speed given");
-            }
-            let duration = args
-                .duration
-                .or_else(|| loaded.scene.time.duration_s.map(|d| d.get()));
-            if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
-                bail!("--duration must be a positive number of seconds");
-            }
-            let out = args.out.clone().unwrap_or_else(|| {
-                PathBuf::from(match args.seed {
-                    Some(seed) => format!("run-{}-seed{seed}", loaded.scene.name),
-                    None => format!("run-{}", loaded.scene.name),
-                })
-            });
-            let manifest = RunManifest {
-                packice_version: env!("CARGO_PKG_VERSION").to_owned(),
-                scene_arg: args.scene.clone(),
-                scene_source: loaded.source.clone(),
-                set: args.set.clone(),
-                speeds,
-                duration_s: duration,
-                seed: args.seed,
-            };
-            std::fs::create_dir_all(&out)
-                .with_context(|| format!("creating `{}`", out.display()))?;
-            // A new run replaces the results, checkpoints and frames of an old one.
-            for sub in ["results", "checkpoints", "frames"] {
-                let dir = out.join(sub);
-                if dir.exists() {
-                    std::fs::remove_dir_all(&dir)
-                        .with_context(|| format!("clearing `{}`", dir.display()))?;
-                }
-            }
-            manifest.write(&out)?;
-            (manifest, out)
-        }
+        Some(dir) => (read_resumed(dir)?, dir.clone()),
+        None => start_new(&args)?,
     };
     if !(args.checkpoint_every > 0.0 && args.checkpoint_every.is_finite()) {
         bail!("--checkpoint-every must be a positive number of seconds");
     }
-    let mut loaded = manifest.load_scene()?;
-    if let Some(seed) = manifest.seed {
-        loaded.scene.seed = seed;
-    }
+    let loaded = load_run_scene(&manifest)?;
     let s = &loaded.scene;
-    let Some(_) = &s.ship else {
-        bail!("{} has no [ship]: nothing to run", loaded.origin);
-    };
-    if matches!(s.flow, scene::Flow::Openfoam(_)) {
-        bail!(
-            "{}: flow model `openfoam` runs coupled to OpenFOAM: `packice serve` (started by \
-             foam_case/Allrun); `packice run` takes `still`, `potential` or `recorded`",
-            loaded.origin
-        );
-    }
-    let speeds = manifest.speeds.clone();
-    let threads = match args.threads {
-        Some(0) => bail!("--threads must be at least 1"),
-        Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let speeds = &manifest.speeds;
+    let threads = thread_count(args.threads)?;
     for sub in ["results", "checkpoints"] {
         let dir = out.join(sub);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
@@ -179,12 +93,12 @@ pub fn run(args: Args) -> Result<()> {
     // The first Ctrl-C stops the speeds at their next coupling step, where they write their
     // checkpoints and partial outputs.
     on_ctrl_c(&STOP, "writing checkpoints")?;
-    let (hull, field, open) = scene_parts(&loaded, &speeds)?;
+    let (hull, field, open) = scene_parts(&loaded, speeds)?;
     write_resolved_scene(
         &out.join(scene::RESOLVED_SCENE_FILE),
         &loaded,
         &hull,
-        &speeds,
+        speeds,
         manifest.duration_s,
     )?;
     println!(
@@ -211,15 +125,130 @@ pub fn run(args: Args) -> Result<()> {
         out: &out,
         checkpoint_every_s: args.checkpoint_every,
     };
+    let results = run_speeds(&shared, speeds, threads, args.quiet);
+    let (summary, errors) = summarize(&shared, threads, speeds, &open, results);
+    summary.write(&out)?;
+    print_table(&summary, field.spec.thickness_m);
+    outcome(&summary, &errors, &out)
+}
 
-    // Lanes: as many speeds at a time as threads, the rest of the threads shared among them.
+/// The manifest of the interrupted run in `dir`, refused if another packice version
+/// started it.
+fn read_resumed(dir: &Path) -> Result<RunManifest> {
+    let manifest = RunManifest::read(dir)?;
+    if manifest.packice_version != env!("CARGO_PKG_VERSION") {
+        bail!(
+            "the run in `{}` was started by packice {}; this is {}",
+            dir.display(),
+            manifest.packice_version,
+            env!("CARGO_PKG_VERSION")
+        );
+    }
+    Ok(manifest)
+}
+
+/// A new run: its manifest from the arguments, written to its output folder (created), where
+/// it replaces the results, checkpoints and frames of an old run.
+fn start_new(args: &Args) -> Result<(RunManifest, PathBuf)> {
+    let (manifest, out) = new_manifest(args)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating `{}`", out.display()))?;
+    for sub in ["results", "checkpoints", "frames"] {
+        let dir = out.join(sub);
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)
+                .with_context(|| format!("clearing `{}`", dir.display()))?;
+        }
+    }
+    manifest.write(&out)?;
+    Ok((manifest, out))
+}
+
+/// The manifest of a new run and its output folder, from the arguments and the scene (which
+/// must have a ship); refuses speeds and a duration that are not positive numbers.
+fn new_manifest(args: &Args) -> Result<(RunManifest, PathBuf)> {
+    let loaded = scene::load_with(&args.scene, &args.set)?;
+    let Some(ship) = &loaded.scene.ship else {
+        bail!("{} has no [ship]: nothing to run", loaded.origin);
+    };
+    let speeds = args
+        .speeds
+        .clone()
+        .unwrap_or_else(|| ship.speeds_mps.iter().map(|v| v.get()).collect());
+    if let Some(v) = speeds.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
+        bail!("--speeds: {v} is not a positive speed");
+    }
+    if speeds.is_empty() {
+        bail!("--speeds: no speed given");
+    }
+    let duration = args
+        .duration
+        .or_else(|| loaded.scene.time.duration_s.map(|d| d.get()));
+    if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
+        bail!("--duration must be a positive number of seconds");
+    }
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from(match args.seed {
+            Some(seed) => format!("run-{}-seed{seed}", loaded.scene.name),
+            None => format!("run-{}", loaded.scene.name),
+        })
+    });
+    let manifest = RunManifest {
+        packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+        scene_arg: args.scene.clone(),
+        scene_source: loaded.source.clone(),
+        set: args.set.clone(),
+        speeds,
+        duration_s: duration,
+        seed: args.seed,
+    };
+    Ok((manifest, out))
+}
+
+/// The run's scene from its manifest, with the manifest's seed; refused without a ship or
+/// with the coupled flow.
+fn load_run_scene(manifest: &RunManifest) -> Result<scene::LoadedScene> {
+    let mut loaded = manifest.load_scene()?;
+    if let Some(seed) = manifest.seed {
+        loaded.scene.seed = seed;
+    }
+    let s = &loaded.scene;
+    let Some(_) = &s.ship else {
+        bail!("{} has no [ship]: nothing to run", loaded.origin);
+    };
+    if matches!(s.flow, scene::Flow::Openfoam(_)) {
+        bail!(
+            "{}: flow model `openfoam` runs coupled to OpenFOAM: `packice serve` (started by \
+             foam_case/Allrun); `packice run` takes `still`, `potential` or `recorded`",
+            loaded.origin
+        );
+    }
+    Ok(loaded)
+}
+
+/// The threads of `--threads`, else all cores.
+fn thread_count(threads: Option<usize>) -> Result<usize> {
+    Ok(match threads {
+        Some(0) => bail!("--threads must be at least 1"),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    })
+}
+
+/// Runs the speeds in lanes, as many at a time as threads, the rest of the threads shared
+/// among them, the slowest first; their outcomes in the order of `speeds` (`None`: not run).
+fn run_speeds(
+    shared: &Shared,
+    speeds: &[Real],
+    threads: usize,
+    quiet: bool,
+) -> Vec<Option<Result<SpeedRun>>> {
     let lanes = threads.min(speeds.len());
     let per_lane = (threads / lanes).max(1);
     // The slowest speed sails longest: start it first.
     let mut order: Vec<usize> = (0..speeds.len()).collect();
     order.sort_by(|&a, &b| speeds[a].total_cmp(&speeds[b]));
     let next = AtomicUsize::new(0);
-    let bars = MultiProgress::with_draw_target(if args.quiet || !std::io::stderr().is_terminal() {
+    let bars = MultiProgress::with_draw_target(if quiet || !std::io::stderr().is_terminal() {
         ProgressDrawTarget::hidden()
     } else {
         ProgressDrawTarget::stderr()
@@ -236,7 +265,7 @@ pub fn run(args: Args) -> Result<()> {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&k) = order.get(i) else { break };
                     let r = match &pool {
-                        Ok(pool) => pool.install(|| run_one(&shared, speeds[k], &bars)),
+                        Ok(pool) => pool.install(|| run_one(shared, speeds[k], &bars)),
                         Err(e) => Err(anyhow::anyhow!("setting up the thread pool: {e}")),
                     };
                     results.lock().expect("no panics")[k] = Some(r);
@@ -244,15 +273,26 @@ pub fn run(args: Args) -> Result<()> {
             });
         }
     });
-    let results = results.into_inner().expect("no panics");
+    results.into_inner().expect("no panics")
+}
 
+/// The run's summary from the speeds' outcomes (`open`: their open-water resistance), and a
+/// line for each speed that failed or did not run.
+fn summarize(
+    shared: &Shared,
+    threads: usize,
+    speeds: &[Real],
+    open: &[open_water::OpenWaterPoint],
+    results: Vec<Option<Result<SpeedRun>>>,
+) -> (Summary, Vec<String>) {
+    let (s, hull, field) = (shared.scene, shared.hull, shared.field);
     let mut summary = Summary {
         packice_version: env!("CARGO_PKG_VERSION").to_owned(),
         scene: s.name.clone(),
         seed: s.seed,
         floes: field.floes.len(),
         threads,
-        parameters: Some(RunParameters::new(&hull, &field)),
+        parameters: Some(RunParameters::new(hull, field)),
         speeds: Vec::new(),
     };
     let mut errors = Vec::new();
@@ -270,8 +310,11 @@ pub fn run(args: Args) -> Result<()> {
             None => errors.push(format!("U = {} m/s: not run", speeds[k])),
         }
     }
-    summary.write(&out)?;
-    print_table(&summary, field.spec.thickness_m);
+    (summary, errors)
+}
+
+/// The run's end: the speeds' errors, or, when a speed was interrupted, how to continue it.
+fn outcome(summary: &Summary, errors: &[String], out: &Path) -> Result<()> {
     if !errors.is_empty() {
         bail!("{}", errors.join("\n"));
     }
@@ -423,191 +466,4 @@ fn run_one(shared: &Shared, speed: Real, bars: &MultiProgress) -> Result<SpeedRu
         }
     }
     Ok(r)
-}
-
-/// Writes the next frame of a speed: floes and hull as VTK (and the `.pvd` collection
-/// anew), the top view as PNG.
-pub(super) fn write_frame(
-    shared: &Shared,
-    runner: &SpeedRunner,
-    dir: &Path,
-    tag: &str,
-    frames: &mut FrameLog,
-) -> Result<()> {
-    let s = shared.scene;
-    let k = frames.written;
-    frames.written += 1;
-    let t = runner.sim.time;
-    let pose = runner.hull_pose();
-    if s.output.vtk {
-        let floes = format!("floes_{k:04}.vtp");
-        let hull = format!("hull_{k:04}.vtp");
-        vtk::write_floe_frame(&runner.sim, shared.field, &dir.join(&floes))?;
-        let load = vtk::HullLoad {
-            time_s: t,
-            ice_force_n: runner.sim.hull_forces.force,
-            contacts: runner.sim.hull_forces.contacts,
-        };
-        vtk::write_mesh(&shared.hull.mesh, &pose, Some(&load), &dir.join(&hull))?;
-        for (part, file) in [(0, floes), (1, hull)] {
-            frames.entries.push(FrameEntry {
-                time_s: t,
-                part,
-                file: format!("frames/{tag}/{file}"),
-            });
-        }
-        // The collection is current after every frame, so that a long run can be watched.
-        vtk::write_pvd(
-            &frames.entries,
-            &shared.out.join(format!("frames_{tag}.pvd")),
-        )?;
-    }
-    if s.output.png {
-        let outline = run_view::waterline_outline(&shared.hull.mesh, shared.hull.draft_m, &pose);
-        let bow = runner.bow_x_m();
-        let length = shared.hull.mesh.bounds().1.x - shared.hull.mesh.bounds().0.x;
-        let half = 0.5 * s.tank.width_m.get();
-        let x = (
-            (bow - length - 2.0).max(0.0),
-            (bow + 2.0).min(s.tank.length_m.get()),
-        );
-        let activity: Vec<Activity> = (0..runner.sim.bodies.len())
-            .map(|i| Activity::of(&runner.sim, i))
-            .collect();
-        run_view::write_top_view(
-            &runner.floe_tops(),
-            &activity,
-            &outline,
-            x,
-            (-half, half),
-            &run_view::TopViewLabel {
-                scene: &s.name,
-                speed_mps: runner.speed_mps,
-                time_s: t,
-            },
-            &dir.join(format!("top_{k:04}.png")),
-        )?;
-    }
-    Ok(())
-}
-
-pub(super) fn print_table(summary: &Summary, thickness_m: Real) {
-    println!(
-        "{:>7}  {:>6}  {:>17}  {:>11}  {:>9}  {:>13}  {:>8}  {:>8}  {:>13}",
-        "U (m/s)",
-        "Fr",
-        "ice R (N, 95 %)",
-        "open R (N)",
-        "total (N)",
-        "window (s)",
-        "steps",
-        "wall (s)",
-        "track/beside C"
-    );
-    for r in &summary.speeds {
-        let ice = r
-            .run
-            .ice_resistance_n
-            .map_or("-".to_owned(), |m| format!("{:.2} ± {:.2}", m.mean, m.ci95));
-        let total = r
-            .total_resistance_n
-            .map_or("-".to_owned(), |t| format!("{t:.2}"));
-        let channel = r.run.channel.map_or("-".to_owned(), |c| {
-            format!(
-                "{:.2} / {:.2}",
-                c.track_concentration, c.beside_concentration
-            )
-        });
-        println!(
-            "{:>7.3}  {:>6.3}  {:>17}  {:>11.2}  {:>9}  {:>13}  {:>8}  {:>8.1}  {:>13}{}",
-            r.run.speed_mps,
-            r.froude,
-            ice,
-            r.open_water_resistance_n,
-            total,
-            if r.run.window_s.1 > r.run.window_s.0 {
-                format!("{:.2}-{:.2}", r.run.window_s.0, r.run.window_s.1)
-            } else {
-                "-".to_owned()
-            },
-            r.run.steps,
-            r.run.wall_s,
-            channel,
-            if r.run.finished {
-                ""
-            } else {
-                "  (interrupted)"
-            }
-        );
-        if r.run.max_hull_overlap_m > 0.25 * thickness_m {
-            println!(
-                "         warning: a floe reached {:.2e} m into the hull (over h/4)",
-                r.run.max_hull_overlap_m
-            );
-        }
-        if let Some(e) = &r.run.energy {
-            println!("         {}", energy_line(e));
-        }
-    }
-}
-
-/// The energy audit of a speed in one line: the ship's work and where it went, J.
-pub(super) fn energy_line(e: &packice::dem::energy::EnergyAudit) -> String {
-    format!(
-        "energy {:.1}-{:.1} s: ship work {:.4} J = kinetic {:+.4} + potential {:+.4} + \
-         elastic {:+.4} + damping {:.4} + friction {:.4} - stiffening {:.4} + water {:.4} + \
-         pressure {:+.4} + sleeping {:.4} + residual {:+.2e} ({:+.2} %)",
-        e.from_s,
-        e.to_s,
-        e.ship_work_j,
-        e.kinetic_change_j,
-        e.potential_change_j,
-        e.elastic_change_j,
-        e.contact_damping_j,
-        e.contact_friction_j,
-        e.contact_stiffening_j,
-        e.water_j,
-        e.pressure_j,
-        e.sleeping_j,
-        e.residual_j,
-        100.0 * e.residual_fraction
-    )
-}
-
-/// A buffered writer of a new file at `path`.
-pub(super) fn create_buffered(path: &Path) -> Result<std::io::BufWriter<std::fs::File>> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("writing `{}`", path.display()))?;
-    Ok(std::io::BufWriter::new(file))
-}
-
-pub(super) fn write_timeseries(path: &Path, r: &SpeedRun) -> Result<()> {
-    let mut w = create_buffered(path)?;
-    writeln!(
-        w,
-        "t_s,bow_x_m,heave_m,pitch_rad,ice_fx_n,ice_fy_n,ice_fz_n,ice_mx_nm,ice_my_nm,ice_mz_nm,hull_contacts,floes_awake,wall_s"
-    )?;
-    for x in &r.samples {
-        let f = Vector3::from(x.ice_force_n);
-        let m = Vector3::from(x.ice_moment_nm);
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            x.t_s,
-            x.bow_x_m,
-            x.heave_m,
-            x.pitch_rad,
-            f.x,
-            f.y,
-            f.z,
-            m.x,
-            m.y,
-            m.z,
-            x.hull_contacts,
-            x.floes_awake,
-            x.wall_s
-        )?;
-    }
-    w.flush()?;
-    Ok(())
 }

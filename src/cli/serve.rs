@@ -20,10 +20,9 @@ use packice::run::coupled::{Answer, CoupledSpeed, refusal, stop};
 use packice::run::prepared::Prepared;
 use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
 
-use super::run::{
-    Shared, create_buffered, on_ctrl_c, print_table, scene_parts, write_frame, write_timeseries,
-};
+use super::run::{on_ctrl_c, scene_parts};
 use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};
+use super::run_output::{Shared, create_buffered, print_table, write_frame, write_timeseries};
 
 /// Raised by Ctrl-C: the next request is answered with a stop and the outputs are written.
 static STOP: AtomicBool = AtomicBool::new(false);

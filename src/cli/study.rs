@@ -20,8 +20,9 @@ use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, Study, StudyRun};
 
-use super::run::{create_buffered, on_ctrl_c, scene_parts};
+use super::run::{on_ctrl_c, scene_parts};
 use super::run_folder::write_resolved_scene;
+use super::run_output::create_buffered;
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
