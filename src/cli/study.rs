@@ -98,6 +98,14 @@ pub fn run(args: Args) -> Result<()> {
             base.origin
         );
     }
+    if knob == Knob::FillGaps && !matches!(base.scene.flow, Flow::Recorded { .. }) {
+        bail!(
+            "--knob fill_gaps varies a recorded flow's flow.fill_gaps, and {} sails {}: study a \
+             scene that replays a recording (e.g. quick-cfd)",
+            base.origin,
+            base.scene.flow.describe()
+        );
+    }
     let speed = match args.speed {
         Some(u) if u > 0.0 && u.is_finite() => u,
         Some(u) => bail!("--speed: {u} is not a positive speed"),
