@@ -119,7 +119,11 @@ pub fn parse(source: &str, origin: SceneOrigin) -> Result<LoadedScene, SceneErro
         let inner = e.into_inner();
         at(key, inner.span(), inner.message().to_owned())
     })?;
-    if let Some(problem) = validate::first_problem(&scene) {
+    let table: toml::Table =
+        toml::from_str(source).map_err(|e| at(String::new(), e.span(), e.message().to_owned()))?;
+    if let Some(problem) =
+        validate::first_problem(&scene).or_else(|| validate::flow_key_problem(&table, &scene.flow))
+    {
         let span = locate::span_of(source, &problem.key);
         return Err(at(problem.key, span, problem.message));
     }

@@ -1,7 +1,7 @@
 //! Rules that involve more than one key. Ranges of single values are checked while reading
 //! (see `bounded.rs`); this is what is left.
 
-use super::config::{Hull, SCENE_FORMAT_VERSION, Scene};
+use super::config::{Flow, Hull, SCENE_FORMAT_VERSION, Scene};
 
 /// A broken rule: the key to point at and what is wrong.
 pub(super) struct Problem {
@@ -163,4 +163,25 @@ fn ship_problem(s: &Scene) -> Option<Problem> {
         );
     }
     None
+}
+
+/// A key of the scene text's `[flow]` table that its model does not take: the still water and
+/// the potential flow take none but `model` (the reader lets a model without keys pass any).
+pub(super) fn flow_key_problem(source: &toml::Table, flow: &Flow) -> Option<Problem> {
+    if !matches!(flow, Flow::Still | Flow::Potential) {
+        return None;
+    }
+    let table = source.get("flow")?.as_table()?;
+    let extra = table.keys().find(|k| k.as_str() != "model")?;
+    let model = table
+        .get("model")
+        .and_then(|m| m.as_str())
+        .unwrap_or("potential");
+    problem(
+        format!("flow.{extra}"),
+        format!(
+            "`{extra}` is not a key of flow model \"{model}\", which takes no other key (it \
+             belongs to \"recorded\" or \"openfoam\")"
+        ),
+    )
 }
