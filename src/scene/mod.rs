@@ -119,11 +119,15 @@ pub fn parse(source: &str, origin: SceneOrigin) -> Result<LoadedScene, SceneErro
         let inner = e.into_inner();
         at(key, inner.span(), inner.message().to_owned())
     })?;
-    let table: toml::Table =
-        toml::from_str(source).map_err(|e| at(String::new(), e.span(), e.message().to_owned()))?;
-    if let Some(problem) =
-        validate::first_problem(&scene).or_else(|| validate::flow_key_problem(&table, &scene.flow))
-    {
+    // The text as a plain table, for the rules on which keys a table holds (a seed above
+    // i64::MAX, which the scene reads as u64, is no TOML integer: then there is no table and
+    // only those rules are skipped).
+    let table: Option<toml::Table> = toml::from_str(source).ok();
+    if let Some(problem) = validate::first_problem(&scene).or_else(|| {
+        table
+            .as_ref()
+            .and_then(|t| validate::flow_key_problem(t, &scene.flow))
+    }) {
         let span = locate::span_of(source, &problem.key);
         return Err(at(problem.key, span, problem.message));
     }
