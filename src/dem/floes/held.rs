@@ -157,23 +157,24 @@ impl FloeSim {
     /// external force). Zero for a floe the stage did not step (asleep, coasting, or woken
     /// after it).
     pub fn contact_force(&self, k: usize) -> Vector3 {
-        let a = &self.activity;
-        let stepped =
-            a.active.get(k).copied().unwrap_or(false) && !a.coasting[k] && !self.held.stale[k];
-        if !stepped {
+        if !self.stepped_last(k) {
             return Vector3::zeros();
         }
         self.bodies.f[k] - self.gravity * self.bodies.mass[k] - self.held.force[k].0
+    }
+
+    /// Whether the last force stage stepped floe `k`: awake, not coasting, and not woken
+    /// after it.
+    fn stepped_last(&self, k: usize) -> bool {
+        let a = &self.activity;
+        a.active.get(k).copied().unwrap_or(false) && !a.coasting[k] && !self.held.stale[k]
     }
 
     /// The external (fluid) force on floe `k` in the last force stage, N: the force the
     /// stage held or evaluated for it. Zero for a floe the stage did not step, as in
     /// [`Self::contact_force`].
     pub fn fluid_force(&self, k: usize) -> Vector3 {
-        let a = &self.activity;
-        let stepped =
-            a.active.get(k).copied().unwrap_or(false) && !a.coasting[k] && !self.held.stale[k];
-        if !stepped {
+        if !self.stepped_last(k) {
             return Vector3::zeros();
         }
         self.held.force[k].0
