@@ -22,7 +22,8 @@ use packice::hull::stl;
 use packice::ice_field::{self, FieldSpec, GeneratedFloe};
 use packice::math::{Point2, Vector2, Vector3};
 use packice::run::prepared::Prepared;
-use packice::run::speed::{SpeedRun, SpeedRunner, run_speed};
+use packice::run::speed::{SpeedRunner, run_speed};
+use packice::run::speed_record::SpeedRun;
 use packice::run::world;
 use packice::scene;
 

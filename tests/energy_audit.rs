@@ -30,7 +30,8 @@ use packice::dem::spheres::SphereInteractions;
 use packice::ice_field::{self, FieldSpec};
 use packice::math::{Rotation, Vector3};
 use packice::run::prepared::Prepared;
-use packice::run::speed::{SpeedRun, run_speed};
+use packice::run::speed::run_speed;
+use packice::run::speed_record::SpeedRun;
 use packice::run::world;
 use packice::scene::{self, OpenFraction};
 

@@ -9,66 +9,15 @@ mod common;
 
 use packice::ice_field::{self, FieldSpec};
 use packice::run::prepared::Prepared;
-use packice::run::speed::{SpeedRun, run_speed};
+use packice::run::speed::run_speed;
+use packice::run::speed_record::SpeedRun;
 use packice::run::world;
 use packice::scene;
 
-const SCENE: &str = r#"
-version = 1
-name = "small-run"
-seed = 5
-
-[tank]
-length_m = 14.0
-width_m = 1.6
-water_depth_m = 2.0
-air_height_m = 1.0
-
-[ship]
-speeds_mps = [0.5]
-start_bow_x_m = 5.1
-
-[ship.hull]
-type = "parametric"
-loa_m = 5.00
-lpp_m = 4.82
-beam_m = 0.72
-depth_m = 0.45
-draft_m = 0.28
-stations = 40
-
-[ice]
-thickness_m = 0.02
-density_kg_m3 = 917.0
-youngs_modulus_pa = 2.0e8
-poisson_ratio = 0.30
-floe_model = "rounded_plate"
-
-[ice.field]
-x_start_m = 5.2
-length_m = 1.0
-width_m = 1.6
-concentration = 0.40
-min_gap_m = 0.002
-
-[[ice.classes]]
-length_m = 0.1
-width_m = 0.1
-probability = 1.0
-
-[contact.ice_ice]
-friction = 0.10
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[contact.ship_ice]
-friction = 0.40
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[flow]
-model = "still"
-"#;
+/// The small scene: 1 m of ice at concentration 0.4.
+fn small_run() -> String {
+    common::small_run_scene("small-run", 40, 1.0, 0.40, 0.002, "")
+}
 
 /// Sails the ship of the scene `text` (named `name`) at `speed` for `duration_s` (or until
 /// the bow leaves the ice): the run, and the number of floes the field was generated with.
@@ -84,7 +33,7 @@ fn sail(text: &str, name: &'static str, speed: f64, duration_s: Option<f64>) -> 
 
 #[test]
 fn ship_enters_the_ice_pushing_floes_without_passing_through_them() {
-    let (run, n) = sail(SCENE, "small-run", 0.5, Some(1.2));
+    let (run, n) = sail(&small_run(), "small-run", 0.5, Some(1.2));
     assert!((run.ice_mass_kg.0 - run.ice_mass_kg.1).abs() < 1e-12 * run.ice_mass_kg.0);
     let h = 0.02;
     println!(
@@ -129,7 +78,7 @@ fn ship_enters_the_ice_pushing_floes_without_passing_through_them() {
 fn packice_run_writes_the_time_series_and_the_summary() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("small.toml");
-    std::fs::write(&scene_path, SCENE).unwrap();
+    std::fs::write(&scene_path, small_run()).unwrap();
     let out = common::packice()
         .args([
             "run",
@@ -291,7 +240,7 @@ fn a_precision_target_ends_the_window_when_the_interval_is_narrow_enough() {
 fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("small.toml");
-    std::fs::write(&scene_path, SCENE).unwrap();
+    std::fs::write(&scene_path, small_run()).unwrap();
     let first_frame = |seed: &str| {
         let out = common::packice()
             .current_dir(dir.path())
@@ -330,7 +279,7 @@ fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
 fn the_run_folder_holds_the_scene_as_used_and_it_reads_back_equal() {
     let dir = tempfile::tempdir().unwrap();
     let scene_path = dir.path().join("small.toml");
-    std::fs::write(&scene_path, SCENE).unwrap();
+    std::fs::write(&scene_path, small_run()).unwrap();
     let out_dir = dir.path().join("out");
     let out = common::packice()
         .args([
@@ -379,7 +328,7 @@ fn the_run_folder_holds_the_scene_as_used_and_it_reads_back_equal() {
     assert_eq!(back.resolved(&hull), back.scene);
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("run.json")).unwrap()).unwrap();
-    assert_eq!(manifest["scene_source"], SCENE);
+    assert_eq!(manifest["scene_source"], small_run().as_str());
 }
 
 /// `--set` changes the scene before the run, as `packice check --set` does: the run uses and
@@ -467,7 +416,7 @@ fn a_set_changes_the_scene_of_the_run_and_a_resume_finds_it_again() {
 fn the_double_body_flow_is_tabulated_at_the_floes_floating_centre() {
     // The depth every flow model samples (the coupled grid and its recordings too, checked in
     // tests/coupling_protocol.rs): 917/999.1 h - h/2 below the surface, 0.0083 m for h = 0.02.
-    let text = SCENE.replace("model = \"still\"", "model = \"potential\"");
+    let text = small_run().replace("model = \"still\"", "model = \"potential\"");
     let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-run")).unwrap();
     let s = &loaded.scene;
     let hull = world::ship_hull(&loaded).unwrap().unwrap();

@@ -280,72 +280,22 @@ fn a_hull_frame_holds_the_ice_load_and_a_field_frame_only_ids_and_classes() {
 
 /// A run of the small scene of the time-series test (tests/run_speed.rs), with a frame every
 /// 20 ms of simulated time and no end in sight.
-const WATCHED: &str = r#"
-version = 1
-name = "watched"
-seed = 5
-
-[tank]
-length_m = 14.0
-width_m = 1.6
-water_depth_m = 2.0
-air_height_m = 1.0
-
-[ship]
-speeds_mps = [0.5]
-start_bow_x_m = 5.1
-
-[ship.hull]
-type = "parametric"
-loa_m = 5.00
-lpp_m = 4.82
-beam_m = 0.72
-depth_m = 0.45
-draft_m = 0.28
-stations = 20
-
-[ice]
-thickness_m = 0.02
-density_kg_m3 = 917.0
-youngs_modulus_pa = 2.0e8
-poisson_ratio = 0.30
-floe_model = "rounded_plate"
-
-[ice.field]
-x_start_m = 5.2
-length_m = 0.5
-width_m = 1.6
-concentration = 0.30
-
-[[ice.classes]]
-length_m = 0.1
-width_m = 0.1
-probability = 1.0
-
-[contact.ice_ice]
-friction = 0.10
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[contact.ship_ice]
-friction = 0.40
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[flow]
-model = "still"
-
-[output]
-frame_interval_s = 0.02
-vtk = true
-png = true
-"#;
+fn watched() -> String {
+    small_run_scene(
+        "watched",
+        20,
+        0.5,
+        0.30,
+        0.0,
+        "\n[output]\nframe_interval_s = 0.02\nvtk = true\npng = true\n",
+    )
+}
 
 #[test]
 fn a_running_speed_keeps_its_collection_current_after_every_frame() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("watched.toml");
-    std::fs::write(&scene, WATCHED).unwrap();
+    std::fs::write(&scene, watched()).unwrap();
     let out = dir.path().join("out");
     let mut child = packice()
         .arg("run")

@@ -17,7 +17,8 @@ use packice::open_water;
 use packice::output::run_view;
 use packice::run::checkpoint::{FrameLog, SpeedCheckpoint};
 use packice::run::prepared::Prepared;
-use packice::run::speed::{Advance, SpeedRun, SpeedRunner};
+use packice::run::speed::{Advance, SpeedRunner};
+use packice::run::speed_record::SpeedRun;
 use packice::run::world;
 use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH};
 

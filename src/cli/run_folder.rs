@@ -13,7 +13,7 @@ use packice::hull::ShipHull;
 use packice::ice_field::IceField;
 use packice::math::GRAVITY_MPS2;
 use packice::run::coupled::CoupledReport;
-use packice::run::speed::SpeedRun;
+use packice::run::speed_record::SpeedRun;
 use packice::scene::{self, LoadedScene, Positive, SceneOrigin};
 
 /// What a run was started with, kept in its folder for `--resume`.

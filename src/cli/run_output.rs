@@ -15,7 +15,8 @@ use packice::output::run_view;
 use packice::output::vtk;
 use packice::run::checkpoint::{FrameEntry, FrameLog};
 use packice::run::prepared::Prepared;
-use packice::run::speed::{SpeedRun, SpeedRunner};
+use packice::run::speed::SpeedRunner;
+use packice::run::speed_record::SpeedRun;
 use packice::scene::Scene;
 
 use super::run_folder::Summary;

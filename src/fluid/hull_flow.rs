@@ -20,7 +20,7 @@ use rayon::prelude::*;
 
 use super::panel::PanelSolution;
 use super::ship_grid::ShipGrid;
-use super::{FlowField, FluidSample};
+use super::{FlowField, FluidSample, WAKE_FRACTION_OF_SHIP_SPEED};
 use crate::math::{Real, Vector3};
 
 /// The tabulated flow around a hull moving at `speed_mps` along +x.
@@ -185,8 +185,9 @@ impl FlowField for HullFlow {
         self.table.unit_acceleration(p.x - self.hull_x(t), p.y) * (self.speed_mps * self.speed_mps)
     }
 
-    /// Wakes floes where the flow moves faster than 1 % of the ship speed.
+    /// Wakes floes where the flow moves faster than [`WAKE_FRACTION_OF_SHIP_SPEED`] of the
+    /// ship speed (the unit flow is the flow at 1 m/s).
     fn moving_at(&self, p: &Vector3, t: Real) -> bool {
-        self.unit_velocity(p.x - self.hull_x(t), p.y).norm() > 0.01
+        self.unit_velocity(p.x - self.hull_x(t), p.y).norm() > WAKE_FRACTION_OF_SHIP_SPEED
     }
 }

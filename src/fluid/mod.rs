@@ -18,6 +18,11 @@ pub mod shipped;
 
 use crate::math::{Real, Vector3};
 
+/// A ship's flow wakes a sleeping floe where the water moves faster than this fraction of
+/// the ship's speed: the one wake rule of the panel flow, the recorded flows and the live
+/// CFD's samples.
+pub const WAKE_FRACTION_OF_SHIP_SPEED: Real = 0.01;
+
 /// What the floe force model needs to know about the water at a point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FluidSample {

@@ -14,7 +14,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::ship_grid::ShipGrid;
-use super::{FlowField, FluidSample};
+use super::{FlowField, FluidSample, WAKE_FRACTION_OF_SHIP_SPEED};
 use crate::hull::ShipHull;
 use crate::math::{GRAVITY_MPS2, Real, Vector2, Vector3};
 use crate::{Error, Result};
@@ -307,7 +307,7 @@ impl Recording {
             origin: start,
             t0: 0.0,
             velocity: Vector2::new(self.speed_mps, 0.0),
-            wake_speed_mps: 0.01 * self.speed_mps,
+            wake_speed_mps: WAKE_FRACTION_OF_SHIP_SPEED * self.speed_mps,
         }
     }
 }

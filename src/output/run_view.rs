@@ -9,7 +9,7 @@ use crate::hull::HullMesh;
 use crate::math::{Point3, Pose, Real};
 use crate::output::Activity;
 use crate::run::channel::FloeTop;
-use crate::run::speed::Sample;
+use crate::run::speed_record::Sample;
 use crate::{Error, Result};
 
 /// Pixels per metre of the top view.

@@ -4,7 +4,8 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::speed::{Progress, SpeedRunner};
+use super::speed::SpeedRunner;
+use super::speed_record::Progress;
 use crate::dem::floes::FloeSimState;
 use crate::math::Real;
 use crate::{Error, Result};

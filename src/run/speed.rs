@@ -11,135 +11,28 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
-
 use super::channel::{ChannelReport, FloeTop, channel_report};
+use super::floe_water::{self, BoxedFlow};
 use super::precision::PrecisionRule;
-use super::prepared::{Prepared, check_replay};
-use super::recordings::recording_source;
+use super::prepared::Prepared;
+use super::speed_record::{Progress, Sample, SpeedRun};
 use super::world;
-use crate::dem::counters::StageSeconds;
-use crate::dem::energy::{EnergyAudit, EnergySnapshot};
+use crate::dem::energy::EnergyAudit;
 use crate::dem::floes::{FloeSim, SleepRule};
 use crate::dem::walls::Wall;
+use crate::fluid::FlowField;
 use crate::fluid::floe_forces::FloeFluidForces;
-use crate::fluid::hull_flow::HullFlow;
-use crate::fluid::{FlowField, StillWater};
 use crate::hull::ShipHull;
-use crate::hull::waterplane::WaterplaneSection;
 use crate::hydrostatics::Particulars;
 use crate::ice_field::IceField;
 use crate::math::{Pose, Real, Vector2, Vector3};
 use crate::scene::{DEFAULT_KG_FRACTION_OF_DEPTH, Flow, Scene};
-use crate::ship::{ShipBody, ShipState};
-use crate::stats::{MeanWithInterval, block_average};
+use crate::ship::ShipBody;
+use crate::stats::block_average;
 use crate::{Error, Result};
 
 /// The coasting margin (see [`crate::dem::coasting`]) as a fraction of the ice thickness.
 pub const COAST_MARGIN_FRACTION_OF_H: Real = 0.05;
-
-/// One recorded coupling interval: the means over its DEM steps.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Sample {
-    /// Time at the end of the interval, s.
-    pub t_s: Real,
-    /// x of the bow, m.
-    pub bow_x_m: Real,
-    /// Heave of G from rest, m.
-    pub heave_m: Real,
-    /// Pitch, rad (bow down positive).
-    pub pitch_rad: Real,
-    /// Mean ice force on the hull over the interval, N.
-    pub ice_force_n: [Real; 3],
-    /// Its moment about G, N m.
-    pub ice_moment_nm: [Real; 3],
-    /// Sphere-hull contacts at the end of the interval.
-    pub hull_contacts: usize,
-    /// Floes awake at the end of the interval.
-    pub floes_awake: usize,
-    /// Wall time since the start of this speed, s.
-    pub wall_s: Real,
-}
-
-/// The outcome of one speed.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct SpeedRun {
-    /// Ship speed, m/s.
-    pub speed_mps: Real,
-    /// Recorded samples, one per coupling interval (not in `summary.json`, whose line of a
-    /// speed leaves them to the time series).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub samples: Vec<Sample>,
-    /// Mean ice resistance (-x force on the hull) with its 95 % interval over the window.
-    pub ice_resistance_n: Option<MeanWithInterval>,
-    /// Averaging window (start, end), s.
-    pub window_s: (Real, Real),
-    /// DEM steps.
-    pub steps: usize,
-    /// Time step, s.
-    pub dt_s: Real,
-    /// Wall time, s (summed over resumed parts).
-    pub wall_s: Real,
-    /// Largest sphere-hull overlap, m.
-    pub max_hull_overlap_m: Real,
-    /// Floes at the end (conserved).
-    pub floes: usize,
-    /// Total floe mass at the start and at the end, kg (conserved).
-    pub ice_mass_kg: (Real, Real),
-    /// Wall time per stage of the DEM steps, s.
-    pub stage_seconds: StageSeconds,
-    /// Floe-steps done (awake floes), and of those the ones coasting.
-    pub floe_steps: (u64, u64),
-    /// Neighbour-list builds.
-    pub neighbour_builds: usize,
-    /// Woken floes given their neighbour rows without a build.
-    #[serde(default)]
-    pub woken_rows: usize,
-    /// Coasting floes touched before their interval ended (should be 0).
-    pub coast_violations: usize,
-    /// Floes frozen at the end, out of the hull's reach (`time.region_of_influence`).
-    #[serde(default)]
-    pub floes_frozen: usize,
-    /// Frozen floes found within the hull's reach at its searches (should be 0; counted
-    /// since the last restart).
-    #[serde(default)]
-    pub frozen_near_hull: usize,
-    /// The channel behind the ship at the end.
-    pub channel: Option<ChannelReport>,
-    /// Whether the speed ran to its end (not stopped).
-    pub finished: bool,
-    /// The ice's energy balance over the whole speed (see [`crate::dem::energy`]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub energy: Option<EnergyAudit>,
-}
-
-/// The loop's own state (beside the floes and the ship): what a checkpoint must keep.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Progress {
-    /// DEM steps done.
-    pub step: usize,
-    /// DEM steps since the ship's last step.
-    pub since_ship: usize,
-    /// Sums of the ice force and moment (about G) since the ship's last step.
-    pub f_sum: [Real; 3],
-    /// See `f_sum`.
-    pub m_sum: [Real; 3],
-    /// Samples so far.
-    pub samples: Vec<Sample>,
-    /// Mean ice resistance of each coupling interval inside the window, N.
-    pub resistance: Vec<Real>,
-    /// Largest sphere-hull overlap so far, m.
-    pub max_overlap_m: Real,
-    /// When the precision rule ended the window (and the speed), s.
-    pub window_closed_s: Option<Real>,
-    /// Wall time of the parts before this one, s.
-    pub wall_before_s: Real,
-    /// The ship.
-    pub ship: ShipState,
-    /// The energy audit's state at the start of the speed.
-    #[serde(default)]
-    pub energy_start: Option<EnergySnapshot>,
-}
 
 /// How an [`SpeedRunner::advance`] call ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -248,35 +141,8 @@ impl SpeedRunner {
             None => limits.automatic(scene.time.dt_safety_factor.get()),
         };
         let coefficients = world::hydro_coefficients(scene);
-        let flow: Box<dyn FlowField + Send> = match &scene.flow {
-            Flow::Still => Box::new(StillWater),
-            Flow::Potential => {
-                let table = prepared
-                    .unit_flow
-                    .clone()
-                    .ok_or_else(|| Error::Setup("the potential flow was not prepared".into()))?;
-                Box::new(HullFlow::with_table(table, speed, ap_x))
-            }
-            Flow::Recorded { path, fill_gaps } => {
-                let source = recording_source(path.as_deref());
-                let recording = prepared.recording(speed).ok_or_else(|| {
-                    Error::Setup(format!(
-                        "no flow recorded at {speed} m/s in {source} (recorded: {:?} m/s)",
-                        prepared.recorded_speeds()
-                    ))
-                })?;
-                check_replay(recording, &source, scene, hull, field)?;
-                let start = Vector2::new(ship.g.x - body.cog_body.x, ship.g.y);
-                let mut flow = recording.replay(start);
-                if *fill_gaps {
-                    let section = WaterplaneSection::new(&hull.mesh, hull.draft_m);
-                    flow.field.fill_water_gaps(|x, y| section.contains(x, y));
-                }
-                Box::new(flow)
-            }
-            // NOTE: the coupled driver replaces this with the CFD's samples every CFD step.
-            Flow::Openfoam(_) => Box::new(StillWater),
-        };
+        let start = Vector2::new(ship.g.x - body.cog_body.x, ship.g.y);
+        let flow = floe_water::flow_at_speed(scene, hull, field, prepared, speed, ap_x, start)?;
         let water = FloeFluidForces::new(&sim, BoxedFlow(flow), rho, coefficients);
         water.apply_added_mass(&mut sim);
 
@@ -632,21 +498,4 @@ pub fn run_speed(
     let mut runner = SpeedRunner::new(scene, hull, field, prepared, speed, duration_s)?;
     runner.advance(usize::MAX, &AtomicBool::new(false))?;
     Ok(runner.finish())
-}
-
-/// A boxed flow field as a flow field.
-struct BoxedFlow(Box<dyn FlowField + Send>);
-
-impl FlowField for BoxedFlow {
-    fn sample(&self, p: &Vector3, t: Real) -> crate::fluid::FluidSample {
-        self.0.sample(p, t)
-    }
-
-    fn moving_at(&self, p: &Vector3, t: Real) -> bool {
-        self.0.moving_at(p, t)
-    }
-
-    fn water_acceleration(&self, p: &Vector3, t: Real) -> Vector3 {
-        self.0.water_acceleration(p, t)
-    }
 }

@@ -6,11 +6,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::Real;
-
 use super::bounded::{
     Finite, NonNegative, OpenFraction, PoissonRatio, Positive, Probability, Restitution,
 };
+use super::flow::Flow;
 
 /// The scene format version this build reads.
 pub const SCENE_FORMAT_VERSION: u32 = 1;
@@ -252,7 +251,7 @@ pub struct Hydrodynamics {
     pub added_mass: bool,
 }
 
-fn default_true() -> bool {
+pub(super) fn default_true() -> bool {
     true
 }
 
@@ -429,163 +428,6 @@ impl Default for Time {
             region_of_influence: true,
         }
     }
-}
-
-/// The flow model that moves the water around the floes.
-#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Flow {
-    /// Calm water, no current.
-    Still,
-    /// Steady double-body potential flow around the hull.
-    #[default]
-    Potential,
-    /// Coupled to OpenFOAM over ZeroMQ (`packice serve`; see `coupling/PROTOCOL.md`).
-    Openfoam(OpenfoamFlow),
-    /// The flow a coupled run recorded (`packice serve` writes `flow_U<speed>.json`),
-    /// replayed at the cost of an embedded model.
-    Recorded {
-        /// A recording, or a folder of them (one per speed; each speed of the run uses the
-        /// one recorded at that speed). A relative path is taken from the current folder.
-        /// Without it, the recordings shipped with packice (`fluid::shipped`: the coarse
-        /// CFD's open water around the paper's hull at its four speeds).
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        path: Option<std::path::PathBuf>,
-        /// Fill the water the CFD could not sample between its samples (gaps enclosed by
-        /// samples and the hull, e.g. the coarse mesh's mixed water ahead of the stem) by
-        /// harmonic interpolation of their edges (`fluid::gap_fill`); off, a floe there feels
-        /// still water.
-        #[serde(default = "default_true")]
-        fill_gaps: bool,
-    },
-}
-
-impl Flow {
-    /// The flow model in a few words, for a run's first line.
-    pub fn describe(&self) -> String {
-        match self {
-            Flow::Still => "still water".to_owned(),
-            Flow::Potential => "the double-body potential flow".to_owned(),
-            Flow::Openfoam(_) => "OpenFOAM's flow, coupled".to_owned(),
-            Flow::Recorded { path: None, .. } => {
-                "the shipped CFD recordings (coarse mesh, open water)".to_owned()
-            }
-            Flow::Recorded { path: Some(p), .. } => format!("the flow recorded in {}", p.display()),
-        }
-    }
-}
-
-/// The coupled mode's settings.
-#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct OpenfoamFlow {
-    /// ZeroMQ endpoint packice listens on.
-    #[serde(default = "default_endpoint")]
-    pub endpoint: String,
-    /// Seconds to wait for each message of the solver (the first included) before giving up.
-    #[serde(default = "default_timeout")]
-    pub timeout_s: Positive,
-    /// The hull's patch in the CFD mesh.
-    #[serde(default = "default_patch")]
-    pub hull_patch: String,
-    /// The surge speed rises from 0 to U over this time (half a cosine), and heave and pitch
-    /// are held until it has: an impulsive start sends a pressure wave through the
-    /// incompressible water that the ship's free modes should not feel.
-    #[serde(default = "default_ramp")]
-    pub ramp_s: NonNegative,
-    /// Spacing of the grid of sample points in the ship's frame, m (about the CFD cells':
-    /// finer sampling adds no information).
-    #[serde(default = "default_sample_spacing")]
-    pub sample_spacing_m: Positive,
-    /// How far the sample grid reaches around the hull's waterline, m.
-    #[serde(default = "default_sample_margin")]
-    pub sample_margin_m: Positive,
-    /// The free surface is looked for from -this to +this, m.
-    #[serde(default = "default_surface_range")]
-    pub surface_range_m: Positive,
-    /// Probes of the surface on each vertical line.
-    #[serde(default = "default_surface_probes")]
-    pub surface_probes: u32,
-    /// The flow is recorded (averaged), and the CFD's open-water resistance averaged, from
-    /// this time on, s: once the start's transient has gone.
-    #[serde(default = "default_record_after")]
-    pub record_after_s: NonNegative,
-    /// Extra points whose samples are written to `probes_U*.csv`, fixed in the CFD frame
-    /// (origin at the AP of the ship at rest, on the calm waterline: `coupling/PROTOCOL.md`),
-    /// so that they are the coordinates of OpenFOAM's own `probes` to compare with, m.
-    #[serde(default)]
-    pub probes: Vec<[Real; 3]>,
-    /// A CFD step on which fewer than this share of the sample grid's nodes come back with
-    /// a velocity and a surface height stops the run, naming the cause (the nodes inside the
-    /// hull's waterline are never sampled: about a tenth of the default grid on `quick`).
-    #[serde(default = "default_min_sampled_fraction")]
-    pub min_sampled_fraction: OpenFraction,
-    /// Fill the water the CFD could not sample between its samples for the floes, as a
-    /// recorded flow does (`flow.fill_gaps` of `recorded`; `fluid::gap_fill`); a recording
-    /// keeps the samples as they came.
-    #[serde(default = "default_true")]
-    pub fill_gaps: bool,
-}
-
-impl Default for OpenfoamFlow {
-    fn default() -> Self {
-        OpenfoamFlow {
-            endpoint: default_endpoint(),
-            timeout_s: default_timeout(),
-            hull_patch: default_patch(),
-            ramp_s: default_ramp(),
-            sample_spacing_m: default_sample_spacing(),
-            sample_margin_m: default_sample_margin(),
-            surface_range_m: default_surface_range(),
-            surface_probes: default_surface_probes(),
-            record_after_s: default_record_after(),
-            probes: Vec::new(),
-            min_sampled_fraction: default_min_sampled_fraction(),
-            fill_gaps: true,
-        }
-    }
-}
-
-fn default_endpoint() -> String {
-    "tcp://127.0.0.1:5555".to_owned()
-}
-
-fn default_timeout() -> Positive {
-    Positive::new(120.0).expect("constant")
-}
-
-fn default_patch() -> String {
-    "hull".to_owned()
-}
-
-fn default_ramp() -> NonNegative {
-    NonNegative::new(0.5).expect("constant")
-}
-
-fn default_sample_spacing() -> Positive {
-    Positive::new(0.1).expect("constant")
-}
-
-fn default_sample_margin() -> Positive {
-    Positive::new(1.5).expect("constant")
-}
-
-fn default_surface_range() -> Positive {
-    Positive::new(0.1).expect("constant")
-}
-
-fn default_surface_probes() -> u32 {
-    21
-}
-
-fn default_min_sampled_fraction() -> OpenFraction {
-    OpenFraction::new(0.5).expect("constant")
-}
-
-fn default_record_after() -> NonNegative {
-    // NOTE: on the coarse case at 1.304 m/s the impulsive start's transient (-80 N on the
-    // half hull at 0.4 s) has decayed by 2 s (docs/coupled.md).
-    NonNegative::new(2.0).expect("constant")
 }
 
 /// What is written besides the summary.

@@ -10,6 +10,7 @@ mod bounded;
 mod builtin;
 mod config;
 mod error;
+mod flow;
 mod locate;
 pub mod overrides;
 mod resolved;
@@ -21,6 +22,7 @@ pub use bounded::{
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
 pub use config::*;
 pub use error::SceneError;
+pub use flow::*;
 pub use overrides::set_key;
 pub use resolved::RESOLVED_SCENE_FILE;
 

@@ -1,7 +1,8 @@
 //! Rules that involve more than one key. Ranges of single values are checked while reading
 //! (see `bounded.rs`); this is what is left.
 
-use super::config::{Flow, Hull, SCENE_FORMAT_VERSION, Scene};
+use super::config::{Hull, SCENE_FORMAT_VERSION, Scene};
+use super::flow::Flow;
 
 /// A broken rule: the key to point at and what is wrong.
 pub(super) struct Problem {

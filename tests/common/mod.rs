@@ -125,6 +125,80 @@ model = "{flow}"
     )
 }
 
+/// The paper's hull (`stations` stations a side) at 0.5 m/s, its bow from x = 5.1 m into a
+/// field of 0.1 m x 0.1 m x 0.02 m rounded plates that starts at x = 5.2 m, `field_length_m`
+/// long and as wide as the 1.6 m tank, at `concentration` with gaps of at least `min_gap_m`,
+/// in still water; `extra` is appended (e.g. an `[output]` table): the small scene of the
+/// time-series tests.
+#[allow(dead_code)]
+pub fn small_run_scene(
+    name: &str,
+    stations: usize,
+    field_length_m: Real,
+    concentration: Real,
+    min_gap_m: Real,
+    extra: &str,
+) -> String {
+    format!(
+        r#"
+version = 1
+name = "{name}"
+seed = 5
+
+[tank]
+length_m = 14.0
+width_m = 1.6
+water_depth_m = 2.0
+air_height_m = 1.0
+
+[ship]
+speeds_mps = [0.5]
+start_bow_x_m = 5.1
+
+[ship.hull]
+type = "parametric"
+loa_m = 5.00
+lpp_m = 4.82
+beam_m = 0.72
+depth_m = 0.45
+draft_m = 0.28
+stations = {stations}
+
+[ice]
+thickness_m = 0.02
+density_kg_m3 = 917.0
+youngs_modulus_pa = 2.0e8
+poisson_ratio = 0.30
+floe_model = "rounded_plate"
+
+[ice.field]
+x_start_m = 5.2
+length_m = {field_length_m:?}
+width_m = 1.6
+concentration = {concentration:?}
+min_gap_m = {min_gap_m:?}
+
+[[ice.classes]]
+length_m = 0.1
+width_m = 0.1
+probability = 1.0
+
+[contact.ice_ice]
+friction = 0.10
+normal_restitution = 0.5
+tangential_restitution = 0.5
+
+[contact.ship_ice]
+friction = 0.40
+normal_restitution = 0.5
+tangential_restitution = 0.5
+
+[flow]
+model = "still"
+{extra}"#
+    )
+}
+
 /// Runs `scripts/validate_mesh.py` (meshio, its own VTK reader and, where the wheel is
 /// installed, Kitware's vtk readers) on `paths` with `--json`: every surface must be
 /// watertight, oriented and outward, and vtk must read every VTK file as the script's reader

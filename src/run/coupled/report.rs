@@ -9,7 +9,7 @@ use crate::coupling::protocol::Symmetry;
 use crate::fluid::sampled::Recording;
 use crate::math::Real;
 use crate::run::cfd_samples::SampleCounts;
-use crate::run::speed::SpeedRun;
+use crate::run::speed_record::SpeedRun;
 use crate::stats::{MeanWithInterval, block_average};
 
 /// One CFD step as packice saw it.

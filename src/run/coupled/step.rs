@@ -11,6 +11,7 @@ use super::report::{CfdSample, ProbeSample};
 use super::{Answer, CoupledSpeed, stop};
 use crate::Result;
 use crate::coupling::protocol::{Body, Message, Step, Symmetry};
+use crate::fluid::WAKE_FRACTION_OF_SHIP_SPEED;
 use crate::fluid::sampled::ShipFrameFlow;
 use crate::math::{GRAVITY_MPS2, Real, Vector2, Vector3};
 use crate::ship::Inertia;
@@ -121,7 +122,7 @@ impl CoupledSpeed {
             origin: origin_now,
             t0: t_new,
             velocity: Vector2::new(v_ship.x, v_ship.y),
-            wake_speed_mps: 0.01 * self.speed_mps,
+            wake_speed_mps: WAKE_FRACTION_OF_SHIP_SPEED * self.speed_mps,
         }));
         self.probe_log.push(ProbeSample {
             t_s: t_new,

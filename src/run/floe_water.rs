@@ -1,0 +1,71 @@
+//! The water the floes of one speed feel: the scene's flow model, set up for the ship's
+//! speed and start.
+
+use super::prepared::{Prepared, check_replay};
+use super::recordings::recording_source;
+use crate::fluid::hull_flow::HullFlow;
+use crate::fluid::{FlowField, FluidSample, StillWater};
+use crate::hull::ShipHull;
+use crate::hull::waterplane::WaterplaneSection;
+use crate::ice_field::IceField;
+use crate::math::{Real, Vector2, Vector3};
+use crate::scene::{Flow, Scene};
+use crate::{Error, Result};
+
+/// The scene's flow at `speed` for a ship whose AP starts at tank x `ap_x` and whose frame
+/// origin (the AP on the centreline, [`crate::fluid::sampled::SHIP_FRAME`]) starts at tank
+/// (x, y) `start`. A recording is checked against the run before it is replayed. The coupled
+/// mode starts in still water: its driver sets the CFD's samples every CFD step.
+pub(super) fn flow_at_speed(
+    scene: &Scene,
+    hull: &ShipHull,
+    field: &IceField,
+    prepared: &Prepared,
+    speed: Real,
+    ap_x: Real,
+    start: Vector2,
+) -> Result<Box<dyn FlowField + Send>> {
+    Ok(match &scene.flow {
+        Flow::Still | Flow::Openfoam(_) => Box::new(StillWater),
+        Flow::Potential => {
+            let table = prepared
+                .unit_flow
+                .clone()
+                .ok_or_else(|| Error::Setup("the potential flow was not prepared".into()))?;
+            Box::new(HullFlow::with_table(table, speed, ap_x))
+        }
+        Flow::Recorded { path, fill_gaps } => {
+            let source = recording_source(path.as_deref());
+            let recording = prepared.recording(speed).ok_or_else(|| {
+                Error::Setup(format!(
+                    "no flow recorded at {speed} m/s in {source} (recorded: {:?} m/s)",
+                    prepared.recorded_speeds()
+                ))
+            })?;
+            check_replay(recording, &source, scene, hull, field)?;
+            let mut flow = recording.replay(start);
+            if *fill_gaps {
+                let section = WaterplaneSection::new(&hull.mesh, hull.draft_m);
+                flow.field.fill_water_gaps(|x, y| section.contains(x, y));
+            }
+            Box::new(flow)
+        }
+    })
+}
+
+/// A boxed flow field as a flow field (the floes' force model is generic over its flow).
+pub(super) struct BoxedFlow(pub(super) Box<dyn FlowField + Send>);
+
+impl FlowField for BoxedFlow {
+    fn sample(&self, p: &Vector3, t: Real) -> FluidSample {
+        self.0.sample(p, t)
+    }
+
+    fn moving_at(&self, p: &Vector3, t: Real) -> bool {
+        self.0.moving_at(p, t)
+    }
+
+    fn water_acceleration(&self, p: &Vector3, t: Real) -> Vector3 {
+        self.0.water_acceleration(p, t)
+    }
+}
