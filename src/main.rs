@@ -25,7 +25,8 @@ enum Command {
     /// The coupled mode: listen for OpenFOAM's function object (foam_case/Allrun starts
     /// both), sail the scene's ship at one speed with the CFD's hull force and sampled flow,
     /// and write the run folder of `packice run` plus the CFD forces and the flow recording
-    /// (for `flow.model = "recorded"`).
+    /// (for `flow.model = "recorded"`). The scene's `[flow]` settings are used if its model is
+    /// `openfoam`, the coupled defaults otherwise.
     Serve(cli::serve::Args),
     /// Combine finished runs of one scene on different fields (`run --seed K`): the ice
     /// resistance per speed with the 95 % interval of the spread between fields.

@@ -197,7 +197,7 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
         args.for_s > 0.0 && args.for_s.is_finite(),
         "--for must be a positive number of seconds"
     );
-    let (hull, field, _) = super::run::scene_parts(&loaded, &[speed])?;
+    let (hull, field, _) = super::setup::scene_parts(&loaded, &[speed])?;
     let prepared = packice::run::prepared::Prepared::new(s, &hull, &field)?;
     let r = pool.install(|| -> Result<_> {
         eprintln!(

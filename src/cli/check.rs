@@ -6,36 +6,30 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 
 use packice::check::{self, CheckOptions, Verdict};
-use packice::scene;
+
+use super::setup::{SceneArgs, SeedArg};
 
 /// Arguments of `packice check`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scene name (`packice scene list`) or path to a scene file.
-    scene: String,
-    /// Change a scene value before the check, as a dotted key of the scene file
-    /// (e.g. `--set ice.youngs_modulus_pa=9e9 --set ship.speeds_mps=[3.0]`); repeatable.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Ship speed, m/s [default: the scene's fastest].
     #[arg(long)]
     speed: Option<f64>,
     /// Simulated seconds from the bow at the ice edge.
     #[arg(long, default_value_t = 1.0)]
     duration: f64,
-    /// Generate the ice field from this seed instead of the scene's `seed`.
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    seed: SeedArg,
     /// Also write the report as JSON to this file.
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let mut loaded = scene::load_with(&args.scene, &args.set)?;
-    if let Some(seed) = args.seed {
-        loaded.scene.seed = seed;
-    }
+    let mut loaded = args.scene.load()?;
+    args.seed.apply(&mut loaded);
     let options = CheckOptions {
         speed_mps: args.speed,
         duration_s: args.duration,

@@ -11,4 +11,5 @@ pub mod run_folder;
 pub mod run_output;
 pub mod scene;
 pub mod serve;
+pub mod setup;
 pub mod study;

@@ -10,8 +10,6 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use anyhow::{Context, Result, bail};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use packice::hull::ShipHull;
-use packice::ice_field::{self, FieldSpec, IceField};
 use packice::math::Real;
 use packice::open_water;
 use packice::output::run_view;
@@ -19,11 +17,16 @@ use packice::run::checkpoint::{FrameLog, SpeedCheckpoint};
 use packice::run::prepared::Prepared;
 use packice::run::speed::{Advance, SpeedRunner};
 use packice::run::speed_record::SpeedRun;
-use packice::run::world;
-use packice::scene::{self, DEFAULT_KG_FRACTION_OF_DEPTH};
+use packice::scene;
 
-use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};
+use super::run_folder::{
+    RunManifest, RunParameters, SpeedSummary, Summary, fresh_run_folder, write_resolved_scene,
+};
 use super::run_output::{Shared, print_table, write_frame, write_timeseries};
+use super::setup::{
+    SceneArgs, SeedArg, checkpoint_every_s, duration_s, on_ctrl_c, positive_speed, scene_parts,
+    thread_count,
+};
 
 /// Raised by Ctrl-C: the speeds stop at their next coupling step and write what they have.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -34,14 +37,8 @@ const PROGRESS_EVERY: usize = 2000;
 /// Arguments of `packice run`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scene name or path to a scene file.
-    #[arg(default_value = "quick", conflicts_with = "resume")]
-    scene: String,
-    /// Change a scene value first, as a dotted key of the scene file (e.g. `--set
-    /// ice.floe_model=composite --set time.dt_safety_factor=0.2`); repeatable; kept in
-    /// run.json for --resume.
-    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
-    set: Vec<String>,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Speeds to run, m/s [default: the scene's `ship.speeds_mps`].
     #[arg(long, value_delimiter = ',')]
     speeds: Option<Vec<f64>>,
@@ -49,7 +46,7 @@ pub struct Args {
     /// bow has left the ice].
     #[arg(long)]
     duration: Option<f64>,
-    /// Output folder [default: run-<scene name>].
+    /// Output folder [default: run-<scene name>, run-<scene name>-seed<SEED> with --seed].
     #[arg(long)]
     out: Option<PathBuf>,
     /// Threads [default: all cores]; the speeds share them.
@@ -61,32 +58,33 @@ pub struct Args {
     /// Simulated seconds between checkpoints of each speed.
     #[arg(long, default_value_t = 1.0)]
     checkpoint_every: f64,
-    /// Generate the ice field from this seed instead of the scene's `seed` (another sample
-    /// of the same pack ice: a few seeds give the spread between fields) [default output
-    /// folder then: run-<scene name>-seed<SEED>].
-    #[arg(long, conflicts_with = "resume")]
-    seed: Option<u64>,
-    /// Continue the interrupted run in DIR (its scene, speeds, duration and seed are the ones
-    /// it was started with; speeds already done are not run again).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["speeds", "duration", "out"])]
+    #[command(flatten)]
+    seed: SeedArg,
+    /// Continue the interrupted run in DIR (its scene, `--set` changes, speeds, duration and
+    /// seed are the ones it was started with, kept in its run.json; speeds already done are
+    /// not run again).
+    #[arg(
+        long,
+        value_name = "DIR",
+        conflicts_with_all = ["scene", "set", "seed", "speeds", "duration", "out"]
+    )]
     resume: Option<PathBuf>,
 }
 
 /// Runs `packice run`: the run folder (new, or the one resumed), the scene's parts, the
 /// speeds, then the summary and the table.
 pub fn run(args: Args) -> Result<()> {
+    // (The arguments are checked before a new run clears its folder.)
+    let checkpoint_every_s = checkpoint_every_s(args.checkpoint_every)?;
+    let threads = thread_count(args.threads)?;
     // A new run, or the interrupted one in --resume DIR.
     let (manifest, out) = match &args.resume {
         Some(dir) => (read_resumed(dir)?, dir.clone()),
         None => start_new(&args)?,
     };
-    if !(args.checkpoint_every > 0.0 && args.checkpoint_every.is_finite()) {
-        bail!("--checkpoint-every must be a positive number of seconds");
-    }
     let loaded = load_run_scene(&manifest)?;
     let s = &loaded.scene;
     let speeds = &manifest.speeds;
-    let threads = thread_count(args.threads)?;
     for sub in ["results", "checkpoints"] {
         let dir = out.join(sub);
         std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
@@ -124,7 +122,7 @@ pub fn run(args: Args) -> Result<()> {
         prepared: &prepared,
         duration: manifest.duration_s,
         out: &out,
-        checkpoint_every_s: args.checkpoint_every,
+        checkpoint_every_s,
     };
     let results = run_speeds(&shared, speeds, threads, args.quiet);
     let (summary, errors) = summarize(&shared, threads, speeds, &open, results);
@@ -152,14 +150,7 @@ fn read_resumed(dir: &Path) -> Result<RunManifest> {
 /// it replaces the results, checkpoints and frames of an old run.
 fn start_new(args: &Args) -> Result<(RunManifest, PathBuf)> {
     let (manifest, out) = new_manifest(args)?;
-    std::fs::create_dir_all(&out).with_context(|| format!("creating `{}`", out.display()))?;
-    for sub in ["results", "checkpoints", "frames"] {
-        let dir = out.join(sub);
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir)
-                .with_context(|| format!("clearing `{}`", dir.display()))?;
-        }
-    }
+    fresh_run_folder(&out)?;
     manifest.write(&out)?;
     Ok((manifest, out))
 }
@@ -167,7 +158,7 @@ fn start_new(args: &Args) -> Result<(RunManifest, PathBuf)> {
 /// The manifest of a new run and its output folder, from the arguments and the scene (which
 /// must have a ship); refuses speeds and a duration that are not positive numbers.
 fn new_manifest(args: &Args) -> Result<(RunManifest, PathBuf)> {
-    let loaded = scene::load_with(&args.scene, &args.set)?;
+    let loaded = args.scene.load()?;
     let Some(ship) = &loaded.scene.ship else {
         bail!("{} has no [ship]: nothing to run", loaded.origin);
     };
@@ -175,32 +166,27 @@ fn new_manifest(args: &Args) -> Result<(RunManifest, PathBuf)> {
         .speeds
         .clone()
         .unwrap_or_else(|| ship.speeds_mps.iter().map(|v| v.get()).collect());
-    if let Some(v) = speeds.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
-        bail!("--speeds: {v} is not a positive speed");
+    for &v in &speeds {
+        positive_speed("--speeds", v)?;
     }
     if speeds.is_empty() {
         bail!("--speeds: no speed given");
     }
-    let duration = args
-        .duration
-        .or_else(|| loaded.scene.time.duration_s.map(|d| d.get()));
-    if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
-        bail!("--duration must be a positive number of seconds");
-    }
+    let duration = duration_s(args.duration, &loaded.scene)?;
     let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(match args.seed {
+        PathBuf::from(match args.seed.seed {
             Some(seed) => format!("run-{}-seed{seed}", loaded.scene.name),
             None => format!("run-{}", loaded.scene.name),
         })
     });
     let manifest = RunManifest {
         packice_version: env!("CARGO_PKG_VERSION").to_owned(),
-        scene_arg: args.scene.clone(),
+        scene_arg: args.scene.scene.clone(),
         scene_source: loaded.source.clone(),
-        set: args.set.clone(),
+        set: args.scene.set.clone(),
         speeds,
         duration_s: duration,
-        seed: args.seed,
+        seed: args.seed.seed,
     };
     Ok((manifest, out))
 }
@@ -224,15 +210,6 @@ fn load_run_scene(manifest: &RunManifest) -> Result<scene::LoadedScene> {
         );
     }
     Ok(loaded)
-}
-
-/// The threads of `--threads`, else all cores.
-fn thread_count(threads: Option<usize>) -> Result<usize> {
-    Ok(match threads {
-        Some(0) => bail!("--threads must be at least 1"),
-        Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    })
 }
 
 /// Runs the speeds in lanes, as many at a time as threads, the rest of the threads shared
@@ -327,36 +304,6 @@ fn outcome(summary: &Summary, errors: &[String], out: &Path) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// The first Ctrl-C raises `stop` and says `what` happens now; a second one ends the process
-/// at once.
-pub(super) fn on_ctrl_c(stop: &'static AtomicBool, what: &'static str) -> Result<()> {
-    ctrlc::set_handler(move || {
-        if stop.swap(true, Ordering::Relaxed) {
-            std::process::exit(130);
-        }
-        eprintln!("stopping: {what} (Ctrl-C again to quit at once)");
-    })
-    .context("installing the Ctrl-C handler")
-}
-
-/// What a run builds from its scene (which has a ship): the hull, the ice field and the
-/// open-water resistance at `speeds`.
-pub(super) fn scene_parts(
-    loaded: &scene::LoadedScene,
-    speeds: &[Real],
-) -> Result<(ShipHull, IceField, Vec<open_water::OpenWaterPoint>)> {
-    let s = &loaded.scene;
-    let ship = s.ship.as_ref().context("the scene has no [ship]")?;
-    let hull = world::ship_hull(loaded)?.context("a ship has a hull")?;
-    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed)?;
-    let kg = ship
-        .kg_m
-        .map_or(DEFAULT_KG_FRACTION_OF_DEPTH * hull.depth_m, |k| k.get());
-    let h = open_water::design_hydrostatics(&hull, &s.water, kg);
-    let open = open_water::resistance_curve(&hull, &h, &s.water, speeds);
-    Ok((hull, field, open))
 }
 
 /// Runs one speed with its outputs: from its saved result if it is done, from its checkpoint

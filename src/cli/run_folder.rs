@@ -71,6 +71,24 @@ impl RunManifest {
 
 /// Writes `path` (a run folder's [`scene::RESOLVED_SCENE_FILE`]): the scene of `loaded` as a
 /// run with `hull` uses it at `speeds` for `duration_s` (the seed already set on `loaded`),
+/// Makes `out` the folder of a new run: created if missing, an old run's results,
+/// checkpoints and frames removed, and empty `results/` and `checkpoints/` made.
+pub fn fresh_run_folder(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating `{}`", out.display()))?;
+    for sub in ["results", "checkpoints", "frames"] {
+        let dir = out.join(sub);
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)
+                .with_context(|| format!("clearing `{}`", dir.display()))?;
+        }
+    }
+    for sub in ["results", "checkpoints"] {
+        let dir = out.join(sub);
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
+    }
+    Ok(())
+}
+
 /// every default filled in (see [`LoadedScene::resolved`]), a scene file `packice run` reads.
 pub fn write_resolved_scene(
     path: &Path,

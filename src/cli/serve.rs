@@ -20,9 +20,13 @@ use packice::run::coupled::{Answer, CoupledSpeed, refusal, stop};
 use packice::run::prepared::Prepared;
 use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
 
-use super::run::{on_ctrl_c, scene_parts};
-use super::run_folder::{RunManifest, RunParameters, SpeedSummary, Summary, write_resolved_scene};
+use super::run_folder::{
+    RunManifest, RunParameters, SpeedSummary, Summary, fresh_run_folder, write_resolved_scene,
+};
 use super::run_output::{Shared, create_buffered, print_table, write_frame, write_timeseries};
+use super::setup::{
+    SceneArgs, SeedArg, checkpoint_every_s, duration_s, on_ctrl_c, positive_speed, scene_parts,
+};
 
 /// Raised by Ctrl-C: the next request is answered with a stop and the outputs are written.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -30,10 +34,8 @@ static STOP: AtomicBool = AtomicBool::new(false);
 /// Arguments of `packice serve`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scene name or path to a scene file; its `[flow]` settings are used if its
-    /// model is `openfoam`, the coupled defaults otherwise (its ship, ice and outputs always).
-    #[arg(default_value = "quick")]
-    scene: String,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Ship speed, m/s (one speed per CFD run).
     #[arg(long)]
     speed: f64,
@@ -58,16 +60,15 @@ pub struct Args {
     /// scene's `flow.probes` (foam_case/Allrun passes OpenFOAM's own probe point).
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_point)]
     probe: Option<[f64; 3]>,
-    /// Simulated seconds at most [default: until the bow has left the ice, or the solver
-    /// ends].
+    /// Simulated seconds at most [default: the scene's `time.duration_s`, else until the bow
+    /// has left the ice, or the solver ends].
     #[arg(long)]
     duration: Option<f64>,
     /// Simulated seconds between checkpoints.
     #[arg(long, default_value_t = 1.0)]
     checkpoint_every: f64,
-    /// Generate the ice field from this seed instead of the scene's `seed`.
-    #[arg(long)]
-    seed: Option<u64>,
+    #[command(flatten)]
+    seed: SeedArg,
 }
 
 /// `x,y,z` as a point.
@@ -84,20 +85,11 @@ fn parse_point(text: &str) -> std::result::Result<[f64; 3], String> {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let speed = args.speed;
-    if !(speed > 0.0 && speed.is_finite()) {
-        bail!("--speed: {speed} is not a positive speed");
-    }
-    if args.duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
-        bail!("--duration must be a positive number of seconds");
-    }
-    if !(args.checkpoint_every > 0.0 && args.checkpoint_every.is_finite()) {
-        bail!("--checkpoint-every must be a positive number of seconds");
-    }
-    let mut loaded = scene::load(&args.scene)?;
-    if let Some(seed) = args.seed {
-        loaded.scene.seed = seed;
-    }
+    let speed = positive_speed("--speed", args.speed)?;
+    let checkpoint_every_s = checkpoint_every_s(args.checkpoint_every)?;
+    let mut loaded = args.scene.load()?;
+    args.seed.apply(&mut loaded);
+    let duration = duration_s(args.duration, &loaded.scene)?;
     let mut cfg = match &loaded.scene.flow {
         Flow::Openfoam(cfg) => cfg.clone(),
         _ => OpenfoamFlow::default(),
@@ -129,26 +121,15 @@ pub fn run(args: Args) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("run-{}-coupled", s.name)));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating `{}`", out.display()))?;
-    for sub in ["results", "checkpoints", "frames"] {
-        let dir = out.join(sub);
-        if dir.exists() {
-            std::fs::remove_dir_all(&dir)
-                .with_context(|| format!("clearing `{}`", dir.display()))?;
-        }
-    }
-    for sub in ["results", "checkpoints"] {
-        let dir = out.join(sub);
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating `{}`", dir.display()))?;
-    }
+    fresh_run_folder(&out)?;
     RunManifest {
         packice_version: env!("CARGO_PKG_VERSION").to_owned(),
-        scene_arg: args.scene.clone(),
+        scene_arg: args.scene.scene.clone(),
         scene_source: loaded.source.clone(),
-        set: Vec::new(),
+        set: args.scene.set.clone(),
         speeds: vec![speed],
-        duration_s: args.duration,
-        seed: args.seed,
+        duration_s: duration,
+        seed: args.seed.seed,
     }
     .write(&out)?;
     on_ctrl_c(&STOP, "writing the outputs and a checkpoint")?;
@@ -158,7 +139,7 @@ pub fn run(args: Args) -> Result<()> {
         &loaded,
         &hull,
         &[speed],
-        args.duration,
+        duration,
     )?;
     let prepared = Prepared::new(s, &hull, &field)?;
     let shared = Shared {
@@ -166,11 +147,11 @@ pub fn run(args: Args) -> Result<()> {
         hull: &hull,
         field: &field,
         prepared: &prepared,
-        duration: args.duration,
+        duration,
         out: &out,
-        checkpoint_every_s: args.checkpoint_every,
+        checkpoint_every_s,
     };
-    let mut coupled = CoupledSpeed::new(s, &hull, &field, &prepared, speed, args.duration)?;
+    let mut coupled = CoupledSpeed::new(s, &hull, &field, &prepared, speed, duration)?;
     let link = CfdLink::bind(&cfg.endpoint, Duration::from_secs_f64(cfg.timeout_s.get()))
         .with_context(|| format!("listening on {}", cfg.endpoint))?;
     println!(

@@ -20,18 +20,17 @@ use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, Study, StudyRun};
 
-use super::run::{on_ctrl_c, scene_parts};
 use super::run_folder::write_resolved_scene;
 use super::run_output::create_buffered;
+use super::setup::{SceneArgs, duration_s, on_ctrl_c, positive_speed, scene_parts, thread_count};
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
 /// Arguments of `packice study`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Built-in scene name or path to a scene file.
-    #[arg(default_value = "quick")]
-    scene: String,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// The setting varied: dt (time.dt_safety_factor; default values 0.1,0.2,0.4),
     /// floe_model (ice.floe_model; composite,rounded_plate), sphere_spacing
     /// (ice.composite_sphere_spacing; 0.5,1.0), field_length (ice.field.length_m; 6,9,12),
@@ -86,7 +85,7 @@ struct Job {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let base = scene::load(&args.scene)?;
+    let base = args.scene.load()?;
     let knob = args.knob;
     let Some(ship) = &base.scene.ship else {
         bail!("{} has no [ship]: nothing to study", base.origin);
@@ -107,16 +106,10 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let speed = match args.speed {
-        Some(u) if u > 0.0 && u.is_finite() => u,
-        Some(u) => bail!("--speed: {u} is not a positive speed"),
+        Some(u) => positive_speed("--speed", u)?,
         None => ship.speeds_mps.iter().map(|v| v.get()).fold(0.0, f64::max),
     };
-    let duration = args
-        .duration
-        .or_else(|| base.scene.time.duration_s.map(|d| d.get()));
-    if duration.is_some_and(|d| !(d > 0.0 && d.is_finite())) {
-        bail!("--duration must be a positive number of seconds");
-    }
+    let duration = duration_s(args.duration, &base.scene)?;
     let values: Vec<String> = args.values.clone().unwrap_or_else(|| {
         knob.default_values()
             .iter()
@@ -142,11 +135,7 @@ pub fn run(args: Args) -> Result<()> {
     let reference = knob
         .reference(&values, args.reference.as_deref())
         .map_err(anyhow::Error::msg)?;
-    let threads = match args.threads {
-        Some(0) => bail!("--threads must be at least 1"),
-        Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let threads = thread_count(args.threads)?;
     let out = args
         .out
         .clone()
