@@ -15,7 +15,7 @@
 
 use crate::hull::HullMesh;
 use crate::hydrostatics::{self, Particulars};
-use crate::math::{GRAVITY_MPS2, Real, Rotation, Vector3};
+use crate::math::{GRAVITY_MPS2, Real, Rotation, Vector2, Vector3};
 use crate::scene::{DofMode, DofModes};
 
 /// Default radii of gyration as fractions of B (roll) and Lpp (pitch, yaw): 0.35 B and
@@ -98,6 +98,14 @@ impl ShipBody {
                 weight * h.gm_l_m,
             ),
         }
+    }
+
+    /// Tank (x, y) of the ship frame's origin in `state`: the AP on the centreline, taken as
+    /// G's (x, y) less G's body x. This is the contract between a recording and its replay
+    /// ([`crate::fluid::sampled::SHIP_FRAME`]): the coupled mode records its samples and a
+    /// replay places them about this point.
+    pub fn frame_origin(&self, state: &ShipState) -> Vector2 {
+        Vector2::new(state.g.x - self.cog_body.x, state.g.y)
     }
 
     /// The state at rest at the design draft with the AP at tank x = `ap_x_m`.

@@ -25,7 +25,7 @@ use crate::fluid::floe_forces::FloeFluidForces;
 use crate::hull::ShipHull;
 use crate::hydrostatics::Particulars;
 use crate::ice_field::IceField;
-use crate::math::{Pose, Real, Vector2, Vector3};
+use crate::math::{Pose, Real, Vector3};
 use crate::scene::{DEFAULT_KG_FRACTION_OF_DEPTH, Flow, Scene};
 use crate::ship::ShipBody;
 use crate::stats::block_average;
@@ -141,7 +141,7 @@ impl SpeedRunner {
             None => limits.automatic(scene.time.dt_safety_factor.get()),
         };
         let coefficients = world::hydro_coefficients(scene);
-        let start = Vector2::new(ship.g.x - body.cog_body.x, ship.g.y);
+        let start = body.frame_origin(&ship);
         let flow = floe_water::flow_at_speed(scene, hull, field, prepared, speed, ap_x, start)?;
         let water = FloeFluidForces::new(&sim, BoxedFlow(flow), rho, coefficients);
         water.apply_added_mass(&mut sim);

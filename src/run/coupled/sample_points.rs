@@ -44,10 +44,9 @@ pub(super) fn sample_layout(
 }
 
 impl CoupledSpeed {
-    /// The ship-frame origin (x, y of G less G's body x), tank frame.
+    /// The ship frame's origin now, tank frame ([`crate::ship::ShipBody::frame_origin`]).
     pub(super) fn ship_origin(&self) -> Vector2 {
-        let s = &self.runner.progress.ship;
-        Vector2::new(s.g.x - self.runner.body().cog_body.x, s.g.y)
+        self.runner.body().frame_origin(&self.runner.progress.ship)
     }
 
     /// The points of the next request: the grid where the ship will be after a step as long
