@@ -23,7 +23,44 @@ const MAX_SWEEPS: usize = 20_000;
 impl SampledField {
     /// Fills the field's water gaps (module docs), `in_hull(x, y)` telling the nodes inside
     /// the hull; returns the number of nodes filled.
+    ///
+    /// A mirrored field (a half-domain CFD's) stands for its mirror image at y < 0 too: a
+    /// missing node there whose mirror image is sampled is first given the mirror's sample
+    /// (v_y negated), so that a gap on the centreline is bounded by its own mirror image, as
+    /// it is in a recording, which stores both halves. (The live coupled mode asks for y >= 0
+    /// only; without this its centreline gaps would reach the grid's border and stay empty.)
     pub fn fill_water_gaps(&mut self, in_hull: impl Fn(Real, Real) -> bool) -> usize {
+        if self.mirrored {
+            self.mirror_into_port_side();
+        }
+        self.fill_bounded_gaps(in_hull)
+    }
+
+    /// Gives each missing node at y < 0 its mirror image's sample, v_y negated, where the
+    /// grid holds the mirror image and it is sampled.
+    fn mirror_into_port_side(&mut self) {
+        let g = self.grid;
+        for k in 0..g.len() {
+            let (i, j) = (k % g.nx, k / g.nx);
+            let y = g.y0 + j as Real * g.step;
+            if y >= 0.0 || self.velocity[k].is_some() || self.surface_z[k].is_some() {
+                continue;
+            }
+            let jm = ((-y - g.y0) / g.step).round();
+            if !(0.0..g.ny as Real).contains(&jm) || (g.y0 + jm * g.step + y).abs() > 1e-9 * g.step
+            {
+                continue;
+            }
+            let m = jm as usize * g.nx + i;
+            if let (Some(v), Some(z)) = (self.velocity[m], self.surface_z[m]) {
+                self.velocity[k] = Some(Vector3::new(v.x, -v.y, v.z));
+                self.surface_z[k] = Some(z);
+            }
+        }
+    }
+
+    /// The fill of the module docs on the grid as it is.
+    fn fill_bounded_gaps(&mut self, in_hull: impl Fn(Real, Real) -> bool) -> usize {
         let (nx, ny) = (self.grid.nx, self.grid.ny);
         let n = nx * ny;
         let sampled = |k: usize| self.velocity[k].is_some() && self.surface_z[k].is_some();
@@ -202,6 +239,67 @@ mod tests {
         }
         // Nothing more to fill.
         assert_eq!(f.fill_water_gaps(in_hull), 0);
+    }
+
+    #[test]
+    fn a_half_field_fills_its_centreline_gap_as_the_whole_field_does() {
+        // A symmetric grid (a row on y = 0) with a field even in y (v_y odd), and a gap on
+        // the centreline: the whole field, as a recording stores it, and its y >= 0 half, as
+        // the live coupled mode samples it, fill the gap alike.
+        let grid = ShipGrid::symmetric(0.0, 1.1, 0.4, 0.1);
+        let (velocity, surface_z) = (0..grid.len())
+            .map(|k| {
+                let (x, y) = grid.node(k);
+                let v = Vector3::new(1.0 + 0.5 * x - 0.4 * y * y, 0.3 * y, -0.1 * x);
+                (Some(v), Some(0.02 * x - 0.05 * y * y))
+            })
+            .unzip();
+        let mut whole = SampledField {
+            grid,
+            velocity,
+            surface_z,
+            mirrored: true,
+        };
+        let centre = grid.ny / 2;
+        assert_eq!(grid.node(centre * grid.nx).1, 0.0);
+        let gap: Vec<usize> = (4..8)
+            .flat_map(|i| (centre - 1..=centre + 1).map(move |j| j * grid.nx + i))
+            .collect();
+        for &k in &gap {
+            whole.velocity[k] = None;
+            whole.surface_z[k] = None;
+        }
+        let mut half = whole.clone();
+        for k in 0..grid.len() {
+            if grid.node(k).1 < 0.0 {
+                half.velocity[k] = None;
+                half.surface_z[k] = None;
+            }
+        }
+        let mut unmirrored = half.clone();
+        unmirrored.mirrored = false;
+        assert_eq!(
+            unmirrored.fill_water_gaps(|_, _| false),
+            0,
+            "the gap reaches y < 0"
+        );
+        assert_eq!(whole.fill_water_gaps(|_, _| false), gap.len());
+        assert_eq!(half.fill_water_gaps(|_, _| false), gap.len());
+        for x in [0.4, 0.45, 0.5, 0.6, 0.7] {
+            for y in [-0.1, -0.05, 0.0, 0.05, 0.1] {
+                let (a, b) = (whole.at(x, y).unwrap(), half.at(x, y).unwrap());
+                assert!(
+                    (a.velocity - b.velocity).norm() < 1e-9,
+                    "({x}, {y}): {:?} against {:?}",
+                    a.velocity,
+                    b.velocity
+                );
+                assert!((a.surface_z - b.surface_z).abs() < 1e-9);
+            }
+        }
+        // On the centreline the filled water crosses, it does not flow across.
+        let k = centre * grid.nx + 5;
+        assert!(half.velocity[k].unwrap().y.abs() < 1e-9);
     }
 
     #[test]
