@@ -1,6 +1,6 @@
 //! `packice bench --in-ice`: the state it times is the run's own (the stretch after a cached
-//! state gives the ice force of the same stretch without the cache, bit for bit), and a cache
-//! entry of another scene text is not used.
+//! state gives the ice force of the same stretch without the cache, bit for bit), a cache
+//! entry of another scene text is not used, and the stages' times are split into their parts.
 
 mod common;
 use common::*;
@@ -57,6 +57,28 @@ fn the_cached_state_is_the_runs_state() {
         (start - 1.4 / 1.304).abs() <= 0.5 * dt,
         "{start}: the nearest step"
     );
+    // The stages' parts: each inside its stage, and every part that ran was timed (the hull
+    // in contact, the water evaluated and held, the wake tests at the coupling steps).
+    let st = &first["stage_seconds"];
+    let p = &st["parts"];
+    let sec = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap();
+    assert!(sec(p, "hull_broad_phase") <= sec(st, "broad_phase"));
+    let forces: f64 = ["floe_contacts", "hull_contacts", "water_evaluated", "water_held"]
+        .iter()
+        .map(|key| sec(p, key))
+        .sum();
+    assert!(forces <= sec(st, "forces"), "{st}");
+    assert!(sec(p, "wake_tests") <= sec(st, "sleep"), "{st}");
+    for key in [
+        "hull_broad_phase",
+        "floe_contacts",
+        "hull_contacts",
+        "water_evaluated",
+        "water_held",
+        "wake_tests",
+    ] {
+        assert!(sec(p, key) > 0.0, "{key}: {st}");
+    }
 }
 
 #[test]

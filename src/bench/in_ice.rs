@@ -231,13 +231,7 @@ pub fn measure(
     }
     let wall_s = started.elapsed().as_secs_f64();
     let s = &runner.sim;
-    let stages = StageSeconds {
-        broad_phase: s.seconds.broad_phase - stages0.broad_phase,
-        forces: s.seconds.forces - stages0.forces,
-        integrate: s.seconds.integrate - stages0.integrate,
-        checks: s.seconds.checks - stages0.checks,
-        sleep: s.seconds.sleep - stages0.sleep,
-    };
+    let stages = s.seconds.since(&stages0);
     let awake = s.activity.awake_body_steps - awake0;
     let simulated = done as Real * s.dt;
     let new_samples = &runner.progress.samples[samples0..];

@@ -277,5 +277,23 @@ fn in_ice(args: &Args, scene: &str, pool: &rayon::ThreadPool) -> Result<()> {
         share(st.sleep),
         100.0 - share(st.total())
     );
+    let p = &st.parts;
+    println!(
+        "  in them: hull broad phase {:.3} s ({:.0} %), floe pairs' list and poses {:.3} s ({:.0} %); floe contacts {:.3} s ({:.0} %), hull contacts {:.3} s ({:.0} %), water evaluated {:.3} s ({:.0} %) and held {:.3} s ({:.0} %); wake tests {:.3} s ({:.0} %)",
+        p.hull_broad_phase,
+        share(p.hull_broad_phase),
+        st.broad_phase - p.hull_broad_phase,
+        share(st.broad_phase - p.hull_broad_phase),
+        p.floe_contacts,
+        share(p.floe_contacts),
+        p.hull_contacts,
+        share(p.hull_contacts),
+        p.water_evaluated,
+        share(p.water_evaluated),
+        p.water_held,
+        share(p.water_held),
+        p.wake_tests,
+        share(p.wake_tests)
+    );
     Ok(())
 }

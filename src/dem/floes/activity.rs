@@ -471,6 +471,7 @@ impl FloeSim {
         // at when the external forces are evaluated, after the floes out of the hull's reach
         // are frozen (which they do not wake).
         if self.at_coupling_step() {
+            let start = std::time::Instant::now();
             self.update_region(external);
             let b = &self.bodies;
             let hull = self.hull.as_ref();
@@ -490,6 +491,7 @@ impl FloeSim {
                     joining.push(k);
                 }
             }
+            self.seconds.parts.wake_tests += start.elapsed().as_secs_f64();
         }
         changed |= !joining.is_empty();
         let on_hull = self.floes_on_hull();

@@ -46,6 +46,8 @@ pub use contacts::FloeModel;
 pub use held::ExternalForces;
 pub use pose::FloeSpheres;
 
+use std::time::Instant;
+
 use rayon::prelude::*;
 
 use self::contacts::FloeContacts;
@@ -139,6 +141,8 @@ impl FloeSim {
         self.activity.awake_body_steps += self.activity.awake_n as u64;
         let result = seconds.time(Stage::Checks, || self.check());
         seconds.time(Stage::Sleep, || self.activity_stage(external));
+        // (The stages' parts were added to `self.seconds` as they ran.)
+        seconds.parts = self.seconds.parts;
         self.seconds = seconds;
         result
     }
@@ -179,7 +183,9 @@ impl FloeSim {
     /// last one: the active ones and those just brought back from coasting) and rebuild, or
     /// the rows of the floes woken since, the hull's broad phase, and the sphere poses.
     fn broad_phase(&mut self) {
+        let start = Instant::now();
         self.hull_broad_phase();
+        self.seconds.parts.hull_broad_phase += start.elapsed().as_secs_f64();
         let woke = std::mem::take(&mut self.activity.list_stale);
         let mut joined = std::mem::take(&mut self.activity.joined);
         // Who woke is not known after a restart (nor before the first build): a whole build.
@@ -205,6 +211,7 @@ impl FloeSim {
     /// Stage 3: the contact forces of the floes among themselves, with the walls and with the
     /// hull, then each floe's force and torque with gravity and the external forces.
     fn forces(&mut self, external: &dyn ExternalForces, dt: Real) {
+        let start = Instant::now();
         self.stats = self.contacts.forces(
             &self.bodies,
             &self.size,
@@ -213,6 +220,7 @@ impl FloeSim {
             &mut self.activity,
             dt,
         );
+        let floes_done = Instant::now();
         let mut contact_energy = self.stats.energy;
         let mut ship_w = 0.0;
         if let Some((energy, w)) = self.hull_stage(dt) {
@@ -221,7 +229,18 @@ impl FloeSim {
         }
         self.energy.rates = StageRates::of(&contact_energy, ship_w);
         self.energy.stored_j = contact_energy.stored_j;
+        let hull_done = Instant::now();
         self.sum_forces(external);
+        let evaluated = self.at_coupling_step();
+        let parts = &mut self.seconds.parts;
+        parts.floe_contacts += (floes_done - start).as_secs_f64();
+        parts.hull_contacts += (hull_done - floes_done).as_secs_f64();
+        let water = hull_done.elapsed().as_secs_f64();
+        if evaluated {
+            parts.water_evaluated += water;
+        } else {
+            parts.water_held += water;
+        }
     }
 
     /// Stage 4: the second half kick.
