@@ -63,10 +63,15 @@ fn the_cached_state_is_the_runs_state() {
     let p = &st["parts"];
     let sec = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap();
     assert!(sec(p, "hull_broad_phase") <= sec(st, "broad_phase"));
-    let forces: f64 = ["floe_contacts", "hull_contacts", "water_evaluated", "water_held"]
-        .iter()
-        .map(|key| sec(p, key))
-        .sum();
+    let forces: f64 = [
+        "floe_contacts",
+        "hull_contacts",
+        "water_evaluated",
+        "water_held",
+    ]
+    .iter()
+    .map(|key| sec(p, key))
+    .sum();
     assert!(forces <= sec(st, "forces"), "{st}");
     assert!(sec(p, "wake_tests") <= sec(st, "sleep"), "{st}");
     for key in [

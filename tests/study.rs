@@ -1,7 +1,8 @@
 //! `packice study`: a DEM-step study of a short ship on two fields. Its runs are the runs
 //! `packice run` makes of the same scene and seed (bit for bit); its errors are the paired
 //! differences of those runs; a second call reuses every saved run and writes the same
-//! study; the chart is a PNG; bad input is refused with a message.
+//! study; the runs made from its Slurm job list give the same study; the chart is a PNG; bad
+//! input is refused with a message.
 
 mod common;
 
@@ -163,5 +164,68 @@ fn bad_studies_are_refused_with_the_reason() {
             .unwrap();
         let err = common::stderr_of_failure(&out);
         assert!(err.contains(message), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn the_runs_of_a_slurm_job_list_make_the_same_study() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene(dir.path());
+    let (direct, listed) = (dir.path().join("direct"), dir.path().join("listed"));
+    common::assert_succeeded(&study(&scene, &direct));
+    let emit = |extra: &[&str]| {
+        common::packice()
+            .args(["study", scene.to_str().unwrap(), "--knob", "dt"])
+            .args(["--values", "0.2,0.4", "--seeds", "3,4", "--speed", SPEED])
+            .args(["--threads", "2", "--out"])
+            .arg(&listed)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = emit(&["--emit", "slurm"]);
+    common::assert_succeeded(&out);
+    let jobs = std::fs::read_to_string(listed.join("jobs.txt")).unwrap();
+    assert_eq!(jobs.lines().count(), 4, "{jobs}");
+    assert!(
+        jobs.lines().all(|l| l.contains("'--threads' '1' '--job'")),
+        "{jobs}"
+    );
+    let script = std::fs::read_to_string(listed.join("study.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --array=1-4"), "{script}");
+    assert!(!listed.join("study.json").exists(), "--emit makes no run");
+    // Each task as Slurm would start it, the last one twice (a task run again is saved).
+    for task in ["1", "2", "3", "4", "4"] {
+        let out = std::process::Command::new("bash")
+            .arg(listed.join("study.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", task)
+            .output()
+            .unwrap();
+        common::assert_succeeded(&out);
+    }
+    let out = emit(&["--job", "4"]);
+    let err = common::stderr_of_failure(&out);
+    assert!(
+        err.contains("--job 4: the study's runs are 0 to 3"),
+        "{err}"
+    );
+    // Collected: every run saved, and the study the direct one.
+    let out = emit(&[]);
+    common::assert_succeeded(&out);
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(printed.contains("0 run(s) to make, 4 saved"), "{printed}");
+    let (a, b) = (
+        json(&direct.join("study.json")),
+        json(&listed.join("study.json")),
+    );
+    for (ra, rb) in a["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(b["rows"].as_array().unwrap())
+    {
+        assert!(ra["ice_resistance_n"]["mean"].as_f64().is_some(), "{ra}");
+        assert_eq!(ra["ice_resistance_n"], rb["ice_resistance_n"]);
+        assert_eq!(ra["error_n"], rb["error_n"]);
     }
 }

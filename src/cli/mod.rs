@@ -13,3 +13,5 @@ pub mod scene;
 pub mod serve;
 pub mod setup;
 pub mod study;
+pub mod study_jobs;
+pub mod study_report;
