@@ -293,10 +293,10 @@ fn the_heave_period_is_that_of_the_floe_and_its_added_mass_on_the_waterplane_sti
     let m_a = 0.5 * RHO_W * 0.642 * std::f64::consts::FRAC_PI_4 * b * b * a;
     let added = packice::fluid::floe_forces::added_mass(RHO_W, a, b, RHO_I / RHO_W * H);
     assert!((added.z - m_a).abs() < 1e-12 * m_a, "{added:?}");
-    // The linear damping is 0.1 of critical for the floe's own mass, less with the added
-    // mass: the damped periods.
+    // The linear damping is 0.1 of critical for the floe with its added mass: the damped
+    // periods.
     let period = |mass: Real| {
-        let zeta = 0.1 * (m / mass).sqrt();
+        let zeta: Real = 0.1;
         2.0 * std::f64::consts::PI * (mass / k).sqrt() / (1.0 - zeta * zeta).sqrt()
     };
     let (with, without) = (heave_period(true), heave_period(false));
@@ -308,6 +308,55 @@ fn the_heave_period_is_that_of_the_floe_and_its_added_mass_on_the_waterplane_sti
     );
     assert!((with / period(m + m_a) - 1.0).abs() < 0.01, "{with} s");
     assert!((without / period(m) - 1.0).abs() < 0.01, "{without} s");
+}
+
+/// The ratio of the depths below the floating height of the first two troughs of a floe
+/// released 1 mm below it.
+fn heave_trough_ratio(added_mass: bool) -> Real {
+    let mut sim = floe(
+        FloeModel::RoundedPlate,
+        Vector3::new(0.0, 0.0, floating_z() - 1e-3),
+        Rotation::identity(),
+    );
+    let c = HydroCoefficients {
+        added_mass,
+        ..HydroCoefficients::default()
+    };
+    let water = FloeFluidForces::new(&sim, StillWater, RHO_W, c);
+    water.apply_added_mass(&mut sim);
+    let (mut troughs, mut deepest, mut rising) = (vec![1e-3], 0.0 as Real, false);
+    while troughs.len() < 2 && sim.time < 5.0 {
+        sim.step_with(&water).unwrap();
+        let z = sim.bodies.x[0].z - floating_z();
+        if z > 0.0 {
+            rising = true;
+        } else if rising {
+            deepest = deepest.max(-z);
+            if sim.bodies.v[0].z > 0.0 {
+                troughs.push(deepest);
+            }
+        }
+    }
+    troughs[1] / troughs[0]
+}
+
+#[test]
+fn the_linear_heave_damping_is_its_fraction_of_critical_with_or_without_the_added_mass() {
+    // Free decay at zeta = 0.1: a trough a period after the last is exp(-2 pi zeta /
+    // sqrt(1 - zeta^2)) = 0.532 as deep, whatever the mass (the vertical drag's quadratic
+    // term damps a little more at 1 mm, the water forces held over a few steps a little
+    // less). Before the damping counted the added mass, its zeta was 0.1 sqrt(m / (m + m_a))
+    // = 0.068 with it: 0.65.
+    let zeta: Real = 0.1;
+    let expected = (-2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+    for added_mass in [true, false] {
+        let ratio = heave_trough_ratio(added_mass);
+        println!("added mass {added_mass}: trough ratio {ratio:.4} (linear alone {expected:.4})");
+        assert!(
+            (ratio - expected).abs() < 0.03,
+            "added mass {added_mass}: {ratio}"
+        );
+    }
 }
 
 #[test]

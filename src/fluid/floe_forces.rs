@@ -11,8 +11,9 @@
 //!   in the plate's plane (it also damps yaw; acting below the centre of mass, it pitches a floe
 //!   in a current);
 //! - **vertical drag** (heave, roll and pitch damping): 1/2 rho_w C_z A_c |u_n| u_n, u_n the
-//!   part of u_rel normal to the plate, plus a linear term 2 zeta sqrt(k m) u_n / n with
-//!   k = rho_w g a b the heave stiffness, so that small motions are damped too;
+//!   part of u_rel normal to the plate, plus a linear term 2 zeta sqrt(k (m + m_a,z)) u_n / n
+//!   with k = rho_w g a b the heave stiffness and m_a,z the heave added mass (0 when it is
+//!   off): zeta of critical damping, so that small motions are damped too;
 //!
 //! and on the whole floe, **form drag** on the submerged edges: 1/2 rho_w C_d A_e |u_h| u_h,
 //! u_h the horizontal relative velocity of the centre, A_e = (submerged depth) x (the floe's
@@ -213,7 +214,9 @@ impl<F: FlowField> ExternalForces for FloeFluidForces<F> {
         let (ca, cb) = (a / count.sqrt(), w / count.sqrt());
         let half_z = 0.5 * (h * n.z.abs() + ca * u.z.abs() + cb * v.z.abs());
         let heave_k = rho * GRAVITY_MPS2 * a * w;
-        let linear = 2.0 * c.heave_damping_ratio * (heave_k * b.mass[i]).sqrt() / count;
+        // Critical for the floe and the water it moves with it in heave.
+        let heave_mass = b.mass[i] + b.added_mass.get(i).map_or(0.0, |m| m.z);
+        let linear = 2.0 * c.heave_damping_ratio * (heave_k * heave_mass).sqrt() / count;
         let mut submerged_total = 0.0;
         // The submerged part's centre (the buoyancy centres weighted by their fractions).
         let mut wet_centre = Vector3::zeros();
