@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """How much of a recorded flow wakes the floes: per recording (packice's `flow_U*.json` or
-`.json.gz`), the share of its sampled nodes where the water moves horizontally faster than
+`.json.gz`), the share of its sampled nodes where the water moves faster than
 the wake rule's 1 % of the ship's speed (`fluid::WAKE_FRACTION_OF_SHIP_SPEED`), and the median
-horizontal speed over U, in bands of distance |y| from the centreline. A sleeping floe wakes
+speed over U (|v|, all three components, as the rule takes it), in bands of distance |y| from the centreline. A sleeping floe wakes
 where the water at its centre moves faster than that.
 
     scripts/recording_wake.py assets/flows/coarse/flow_U1.304.json \
@@ -34,7 +34,7 @@ def wake_report(rec):
     for k, v in enumerate(rec["velocity"]):
         if v is None:
             continue
-        s = math.hypot(v[0], v[1]) / u
+        s = math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2) / u
         speeds.append(s)
         y = abs(y0 + step * (k // nx))
         for lo, hi in BANDS:

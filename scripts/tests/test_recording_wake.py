@@ -20,7 +20,7 @@ def recording(speed, velocity):
 def test_water_faster_than_one_percent_of_u_inside_a_band_is_counted_there():
     # At U = 2 m/s: 0.05 m/s (2.5 % of U) within |y| < 0.95 m, 0.01 m/s (0.5 %) beyond.
     r = recording_wake.wake_report(recording(
-        2.0, lambda x, y: [0.03, -0.04, 0.0] if abs(y) < 0.95 else [0.0, 0.01, 0.2]))
+        2.0, lambda x, y: [0.03, -0.04, 0.0] if abs(y) < 0.95 else [0.0, 0.006, 0.008]))
     near, far = r["bands"]["0.0-0.5"], r["bands"]["1.5-2.5"]
     assert near["moving_share"] == 1.0 and abs(near["median_over_u"] - 0.025) < 1e-12
     assert far["moving_share"] == 0.0 and abs(far["median_over_u"] - 0.005) < 1e-12

@@ -202,7 +202,22 @@ pub fn run(args: Args) -> Result<()> {
         out.display()
     );
     if let Some(format) = args.emit {
-        let argv: Vec<String> = std::env::args().skip(1).collect();
+        if jobs.is_empty() {
+            println!(
+                "no run to make: every run is saved; this command without --emit collects the study"
+            );
+            return Ok(());
+        }
+        let argv = std::env::args_os()
+            .skip(1)
+            .map(|a| {
+                a.into_string().map_err(|a| {
+                    anyhow::anyhow!(
+                        "--emit: the argument {a:?} is not UTF-8 text, which a job list cannot hold"
+                    )
+                })
+            })
+            .collect::<Result<Vec<String>>>()?;
         let indices: Vec<usize> = jobs.iter().map(|j| j.index).collect();
         let files = study_jobs::emit(format, &out, &argv, &indices)?;
         let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();

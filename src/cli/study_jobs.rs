@@ -73,12 +73,12 @@ pub fn emit(
              #SBATCH --array=1-{n}\n\
              #SBATCH --ntasks=1\n\
              #SBATCH --cpus-per-task=1\n\
-             #SBATCH --output={logs}/run-%a.log\n\
              set -euo pipefail\n\
+             exec >> {logs}/run-\"$SLURM_ARRAY_TASK_ID\".log 2>&1\n\
              line=$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {list})\n\
              eval \"$line\"\n",
-            n = indices.len().max(1),
-            logs = abs(&logs).display(),
+            n = indices.len(),
+            logs = quote(&abs(&logs).to_string_lossy()),
             list = quote(&abs(&list).to_string_lossy()),
         );
         let path = out.join(SBATCH_FILE);

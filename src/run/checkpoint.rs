@@ -12,8 +12,9 @@ use crate::{Error, Result};
 
 /// The format of the floe state in a checkpoint, raised whenever it changes: 2 since the
 /// state is derived from the floe engine's stores (format 1, unnumbered, cannot be resumed);
-/// 3 since it keeps the count of frozen floes found within the hull's reach.
-pub const CHECKPOINT_FORMAT: u32 = 3;
+/// 3 since it keeps the count of frozen floes found within the hull's reach; 4 since the
+/// stage seconds hold their parts (the format is positional: an older state cannot be read).
+pub const CHECKPOINT_FORMAT: u32 = 4;
 
 /// What a checkpoint records as its writer: the packice version and the checkpoint format
 /// (a restart needs both the same).

@@ -149,6 +149,8 @@ impl FloeSimBuilder {
         sim.activity.list_stale = true;
         sim.broad_phase();
         sim.forces(&(), 0.0);
+        // (Their time is the set-up's, not a step's.)
+        sim.seconds = StageSeconds::default();
         sim
     }
 }
