@@ -16,6 +16,8 @@
 
 mod common;
 
+use common::CONTACT_TABLES;
+
 use packice::fluid::floe_forces::HydroCoefficients;
 use packice::geometry::OrientedRect;
 use packice::hull::stl;
@@ -96,16 +98,7 @@ length_m = {FLOE_M}
 width_m = {FLOE_M}
 probability = 1.0
 
-[contact.ice_ice]
-friction = 0.10
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[contact.ship_ice]
-friction = 0.40
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
+{CONTACT_TABLES}
 [flow]
 model = "still"
 "#

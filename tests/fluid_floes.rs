@@ -256,9 +256,9 @@ fn a_floe_at_rest_under_a_sloped_surface_is_pushed_down_the_slope() {
     }
 }
 
-/// Heave periods of a floe released 1 mm below its floating height: the mean time between
-/// the first five upward crossings of that height.
-fn heave_period(added_mass: bool) -> Real {
+/// A level rounded plate released 1 mm below its floating height in still water, with or
+/// without its added mass, and the water's forces on it.
+fn released_1mm_below_floating(added_mass: bool) -> (FloeSim, FloeFluidForces<StillWater>) {
     let mut sim = floe(
         FloeModel::RoundedPlate,
         Vector3::new(0.0, 0.0, floating_z() - 1e-3),
@@ -270,6 +270,13 @@ fn heave_period(added_mass: bool) -> Real {
     };
     let water = FloeFluidForces::new(&sim, StillWater, RHO_W, c);
     water.apply_added_mass(&mut sim);
+    (sim, water)
+}
+
+/// Heave periods of a floe released 1 mm below its floating height: the mean time between
+/// the first five upward crossings of that height.
+fn heave_period(added_mass: bool) -> Real {
+    let (mut sim, water) = released_1mm_below_floating(added_mass);
     let mut ups = Vec::new();
     while ups.len() < 5 && sim.time < 5.0 {
         let z0 = sim.bodies.x[0].z - floating_z();
@@ -313,17 +320,7 @@ fn the_heave_period_is_that_of_the_floe_and_its_added_mass_on_the_waterplane_sti
 /// The ratio of the depths below the floating height of the first two troughs of a floe
 /// released 1 mm below it.
 fn heave_trough_ratio(added_mass: bool) -> Real {
-    let mut sim = floe(
-        FloeModel::RoundedPlate,
-        Vector3::new(0.0, 0.0, floating_z() - 1e-3),
-        Rotation::identity(),
-    );
-    let c = HydroCoefficients {
-        added_mass,
-        ..HydroCoefficients::default()
-    };
-    let water = FloeFluidForces::new(&sim, StillWater, RHO_W, c);
-    water.apply_added_mass(&mut sim);
+    let (mut sim, water) = released_1mm_below_floating(added_mass);
     let (mut troughs, mut deepest, mut rising) = (vec![1e-3], 0.0 as Real, false);
     while troughs.len() < 2 && sim.time < 5.0 {
         sim.step_with(&water).unwrap();

@@ -52,6 +52,19 @@ pub fn paper_hull(stations: usize) -> ParametricHull {
     }
 }
 
+/// The contact tables of the test scenes: the paper's friction (ice-ice 0.1, ship-ice 0.4)
+/// and restitution 0.5.
+pub const CONTACT_TABLES: &str = "[contact.ice_ice]
+friction = 0.10
+normal_restitution = 0.5
+tangential_restitution = 0.5
+
+[contact.ship_ice]
+friction = 0.40
+normal_restitution = 0.5
+tangential_restitution = 0.5
+";
+
 /// A short ship (1.6 m long, beam 0.3 m, draft 0.09 m) that starts 5 cm before a field of
 /// 0.1 m x 0.1 m x 0.03 m floes, `field_length_m` long, as wide as the tank (`width_m`), at
 /// `concentration`, with floe model `model` and flow model `flow`: a whole pass in seconds.
@@ -109,16 +122,7 @@ length_m = 0.1
 width_m = 0.1
 probability = 1.0
 
-[contact.ice_ice]
-friction = 0.10
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[contact.ship_ice]
-friction = 0.40
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
+{CONTACT_TABLES}
 [flow]
 model = "{flow}"
 "#
@@ -183,16 +187,7 @@ length_m = 0.1
 width_m = 0.1
 probability = 1.0
 
-[contact.ice_ice]
-friction = 0.10
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
-[contact.ship_ice]
-friction = 0.40
-normal_restitution = 0.5
-tangential_restitution = 0.5
-
+{CONTACT_TABLES}
 [flow]
 model = "still"
 {extra}"#
