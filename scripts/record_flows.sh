@@ -7,8 +7,14 @@
 # does not depend on the ice, so open water serves every field (docs/coupled.md, "The shipped
 # recordings"). On 2 cores about 15 minutes a speed on coarse.
 #
-#   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
+#   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR] [--hold]
 #                           [SPEED:END_TIME[:DT] ...]
+#
+# --hold: record without the start's heave transient (docs/coupled.md). After each speed's
+# free run (made first if it is not there), the sinkage and trim it settles to
+# (scripts/settled_pose.py on its time series) are held fixed in a second run from t = 0,
+# and that run is recorded (its work folder held_U<speed>; --into defaults to
+# assets/flows/LEVEL-held).
 #
 # S is the sample grid's spacing in m (the scene's [flow] sample_spacing_m; default 0.1 on
 # coarse, 0.05 on refined and medium, whose cells beside the hull are 1.25-2.5 cm).
@@ -24,6 +30,7 @@ np=2
 mesh=coarse
 spacing=
 into=
+hold=0
 runs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -31,6 +38,7 @@ while [ $# -gt 0 ]; do
     --mesh) mesh=$2; shift 2 ;;
     --spacing) spacing=$2; shift 2 ;;
     --into) into=$2; shift 2 ;;
+    --hold) hold=1; shift ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
@@ -42,7 +50,9 @@ done
 cd "$(dirname "$0")/.."
 case "$mesh" in coarse|refined|medium) ;;
   *) echo "error: --mesh must be coarse, refined or medium, not '$mesh'" >&2; exit 1 ;; esac
-into=${into:-assets/flows/$mesh}
+suffix=
+[ "$hold" = 0 ] || suffix=-held
+into=${into:-assets/flows/$mesh$suffix}
 if [ -z "$spacing" ]; then
   [ "$mesh" = coarse ] && spacing=0.1 || spacing=0.05
 fi
@@ -80,6 +90,29 @@ for run in "${runs[@]}"; do
     PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
       --mesh "$mesh" --scene "$scene" \
       --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600
+  fi
+  if [ "$hold" = 1 ]; then
+    # The free run's settled pose, held from the start.
+    pose=$(python3 scripts/settled_pose.py "$out/timeseries_U$speed.csv" | tail -1)
+    heave=$(sed -n 's/.*start_heave_m=\([^ ]*\).*/\1/p' <<<"$pose")
+    pitch=$(sed -n 's/.*start_pitch_rad=\([^ ]*\).*/\1/p' <<<"$pose")
+    [ -n "$heave" ] && [ -n "$pitch" ] || { echo "error: no settled pose from $out" >&2; exit 1; }
+    held_scene=$work/held_U$speed.toml
+    sed -e "s/^start_bow_x_m = \(.*\)/start_bow_x_m = \1\nstart_heave_m = $heave\nstart_pitch_rad = $pitch/" \
+      -e 's/^heave = "free"/heave = "fixed"/' -e 's/^pitch = "free"/pitch = "fixed"/' \
+      -e 's/^name = "quick-open-water"/name = "quick-open-water-held"/' "$scene" > "$held_scene"
+    grep -q '^heave = "fixed"' "$held_scene" && grep -q '^pitch = "fixed"' "$held_scene" \
+      && grep -q '^start_pitch_rad' "$held_scene" \
+      || { echo "error: quick's [ship] text changed; update $0" >&2; exit 1; }
+    scene=$held_scene
+    out=$work/held_U$speed
+    if [ ! -f "$out/flow_U$speed.json" ]; then
+      rm -rf "$out"
+      echo "== $speed m/s held at heave $heave m, pitch $pitch rad, to t = $end s ($(date -u +%T))"
+      PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
+        --mesh "$mesh" --scene "$scene" \
+        --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600
+    fi
   fi
   cp "$out/flow_U$speed.json" "$into/"
   python3 - "$out/summary.json" <<'PY'

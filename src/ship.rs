@@ -122,6 +122,16 @@ impl ShipBody {
         }
     }
 
+    /// The state at rest with the AP at tank x = `ap_x_m` (at rest), G then raised by
+    /// `heave_m` and the hull pitched by `pitch_rad` about G (bow down positive): a ship
+    /// starting at a sinkage and trim.
+    pub fn at_pose(&self, ap_x_m: Real, heave_m: Real, pitch_rad: Real) -> ShipState {
+        let mut s = self.at_rest(ap_x_m);
+        s.g.z += heave_m;
+        s.angles.y = pitch_rad;
+        s
+    }
+
     /// Body-to-tank rotation for the state's angles.
     pub fn rotation(&self, s: &ShipState) -> Rotation {
         Rotation::from_euler_angles(s.angles.x, s.angles.y, s.angles.z)

@@ -576,3 +576,61 @@ fn a_half_mesh_hello_for_a_ship_free_to_sway_is_refused() {
     let out = finish(child, Duration::from_secs(60));
     assert!(common::stderr_of_failure(&out).contains("half tank"));
 }
+
+#[test]
+fn a_ship_held_at_a_start_sinkage_and_trim_sails_at_it_from_the_first_motion() {
+    // Heave and pitch fixed at a pose off the design waterline (a resistance run at a
+    // measured sinkage and trim): the mesh is sent there with the welcome and stays there.
+    let (heave, pitch) = (-0.004, 0.003);
+    let dir = tempfile::tempdir().unwrap();
+    let endpoint = common::free_endpoint();
+    let text = std::fs::read_to_string(scene(dir.path())).unwrap().replace(
+        "start_bow_x_m = 1.95",
+        &format!("start_bow_x_m = 1.95\nstart_heave_m = {heave}\nstart_pitch_rad = {pitch}"),
+    );
+    assert!(text.contains("start_pitch_rad"));
+    let path = dir.path().join("posed.toml");
+    std::fs::write(&path, text).unwrap();
+    let child = serve_scene(dir.path(), &path, &endpoint, 20.0);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let welcome = peer.ask(&Message::new(Body::Hello(hello()))).unwrap();
+    let (mut motion, mut points) = motion_and_points(&welcome);
+    let posed = |m: &HullMotion| {
+        (m.centre[0] - m.centre0[0], m.centre[1] - m.centre0[1]) == (0.0, 0.0)
+            && (m.centre[2] - m.centre0[2] - heave).abs() < 1e-12
+            && m.angles == [0.0, pitch, 0.0]
+            && m.angular_rates == [0.0; 3]
+            && m.velocity[2] == 0.0
+    };
+    assert!(posed(&motion), "{motion:?}");
+    let mut t = 0.0;
+    for k in 1..=12u64 {
+        t += 0.01;
+        let ap_x = motion.centre_at(t)[0] - motion.centre0[0];
+        let reply = peer.ask(&step_message(k, t, 0.01, &points, ap_x)).unwrap();
+        (motion, points) = motion_and_points(&reply);
+        let z = motion.centre[2] - motion.centre0[2];
+        assert!((z - heave).abs() < 1e-12, "step {k}: heave {z}");
+        assert_eq!(motion.angles, [0.0, pitch, 0.0], "step {k}");
+    }
+    let bye = peer
+        .ask(&Message::new(Body::Goodbye {
+            time: Some(t),
+            reason: Some("end time".into()),
+        }))
+        .unwrap();
+    assert!(matches!(bye.body, Body::Goodbye { .. }));
+    common::assert_succeeded(&finish(child, Duration::from_secs(60)));
+    // The time series reports the pose from floating level at the design draft.
+    let series =
+        std::fs::read_to_string(dir.path().join("out").join("timeseries_U0.800.csv")).unwrap();
+    let last: Vec<f64> = series
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((last[2] - heave).abs() < 1e-12, "heave_m {}", last[2]);
+    assert!((last[3] - pitch).abs() < 1e-15, "pitch_rad {}", last[3]);
+}

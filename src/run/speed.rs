@@ -122,7 +122,12 @@ impl SpeedRunner {
         );
         let start_bow = ship_cfg.start_bow_x_m.get();
         let ap_x = start_bow - hi.x;
-        let mut ship = body.at_rest(ap_x);
+        let rest = body.at_rest(ap_x);
+        let mut ship = body.at_pose(
+            ap_x,
+            ship_cfg.start_heave_m.get(),
+            ship_cfg.start_pitch_rad.get(),
+        );
         ship.v.x = speed;
 
         let collider = world::hull_collider(scene, hull)?;
@@ -190,7 +195,7 @@ impl SpeedRunner {
                 ship,
                 energy_start: Some(energy_start),
             },
-            g0: ship.g,
+            g0: rest.g,
             body,
             hull_mesh: hull.mesh.clone(),
             water,

@@ -104,9 +104,21 @@ pub struct Ship {
     /// Height of the centre of gravity above the keel, m; absent: 0.55 D, an assumed value
     /// for a laden bulker model (set it to the model's ballasted KG).
     pub kg_m: Option<Positive>,
+    /// Heave of G at t = 0 from floating level at the design draft, m (up positive, so a
+    /// sinkage is negative), as the run's time series reports it. With heave `fixed` the
+    /// ship sails at it (a resistance run at a measured sinkage); free, it starts there.
+    #[serde(default = "zero")]
+    pub start_heave_m: Finite,
+    /// Pitch at t = 0, rad (bow down positive): with pitch `fixed`, the trim it sails at.
+    #[serde(default = "zero")]
+    pub start_pitch_rad: Finite,
     /// Mode of each degree of freedom.
     #[serde(default)]
     pub dof: DofModes,
+}
+
+fn zero() -> Finite {
+    Finite::new(0.0).expect("constant")
 }
 
 /// The hull shape.

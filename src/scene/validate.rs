@@ -111,10 +111,23 @@ fn ice_problem(s: &Scene) -> Option<Problem> {
     None
 }
 
+/// The largest start pitch a scene may ask for, rad (about 5.7 degrees; the ship's small-angle
+/// rotations, `crate::ship`).
+const MAX_START_PITCH_RAD: f64 = 0.1;
+
 fn ship_problem(s: &Scene) -> Option<Problem> {
     let ship = s.ship.as_ref()?;
     if ship.speeds_mps.is_empty() {
         return problem("ship.speeds_mps", "at least one speed is needed");
+    }
+    if ship.start_pitch_rad.get().abs() > MAX_START_PITCH_RAD {
+        return problem(
+            "ship.start_pitch_rad",
+            format!(
+                "the ship's angles are integrated as small angles: a start pitch of at most \
+                 {MAX_START_PITCH_RAD} rad is supported"
+            ),
+        );
     }
     let loa = match &ship.hull {
         Hull::Parametric {
@@ -142,6 +155,18 @@ fn ship_problem(s: &Scene) -> Option<Problem> {
             }
             if beam_m.get() >= s.tank.width_m.get() {
                 return problem("ship.hull.beam_m", "the ship is wider than the tank");
+            }
+            // The keel and the deck stay on their sides of the calm water at the ends.
+            let (heave, pitch) = (ship.start_heave_m.get(), ship.start_pitch_rad.get());
+            let room = draft_m.get().min(depth_m.get() - draft_m.get());
+            if heave.abs() + 0.5 * lpp_m.get() * pitch.abs() >= room {
+                return problem(
+                    "ship.start_heave_m",
+                    format!(
+                        "a start heave of {heave} m with a pitch of {pitch} rad moves the hull's \
+                         ends by more than the least of its draft and freeboard ({room} m)"
+                    ),
+                );
             }
             loa_m.get()
         }
