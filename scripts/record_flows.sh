@@ -7,14 +7,17 @@
 # does not depend on the ice, so open water serves every field (docs/coupled.md, "The shipped
 # recordings"). On 2 cores about 15 minutes a speed on coarse.
 #
-#   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR] [--hold]
+#   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
+#                           [--hold | --pose-from DIR]
 #                           [SPEED:END_TIME[:DT] ...]
 #
 # --hold: record without the start's heave transient (docs/coupled.md). After each speed's
 # free run (made first if it is not there), the sinkage and trim it settles to
 # (scripts/settled_pose.py on its time series) are held fixed in a second run from t = 0,
 # and that run is recorded (its work folder held_U<speed>; --into defaults to
-# assets/flows/LEVEL-held).
+# assets/flows/LEVEL-held). --pose-from DIR takes the settled pose from another level's work
+# folder instead (DIR/out_U<speed>/timeseries_U<speed>.csv, e.g. coarse's for refined: at
+# 1.304 m/s their free runs settle 0.3 mm and 0.25 mrad apart) and makes no free run here.
 #
 # S is the sample grid's spacing in m (the scene's [flow] sample_spacing_m; default 0.1 on
 # coarse, 0.05 on refined and medium, whose cells beside the hull are 1.25-2.5 cm).
@@ -31,6 +34,7 @@ mesh=coarse
 spacing=
 into=
 hold=0
+pose_from=
 runs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -39,6 +43,7 @@ while [ $# -gt 0 ]; do
     --spacing) spacing=$2; shift 2 ;;
     --into) into=$2; shift 2 ;;
     --hold) hold=1; shift ;;
+    --pose-from) hold=1; pose_from=$(realpath "$2"); shift 2 ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
@@ -84,7 +89,9 @@ for run in "${runs[@]}"; do
   grep -q '^x_start_m = 15.0' "$scene" && grep -q '^model = "openfoam"' "$scene" \
     || { echo "error: quick's scene text changed; update $0" >&2; exit 1; }
   out=$work/out_U$speed
+  [ -z "$pose_from" ] || out=$pose_from/out_U$speed
   if [ ! -f "$out/flow_U$speed.json" ]; then
+    [ -z "$pose_from" ] || { echo "error: no free run in $out" >&2; exit 1; }
     rm -rf "$out"
     echo "== $speed m/s to t = $end s (step $dt s), recorded from $record_after s ($(date -u +%T))"
     PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \

@@ -21,8 +21,13 @@ fn scene(dir: &Path) -> std::path::PathBuf {
 }
 
 fn study(scene: &Path, out: &Path) -> std::process::Output {
+    study_with(scene, out, &[])
+}
+
+fn study_with(scene: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     common::packice()
         .args(["study", scene.to_str().unwrap(), "--knob", "dt"])
+        .args(extra)
         .args(["--values", "0.2,0.4", "--seeds", "3,4", "--speed", SPEED])
         .args(["--threads", "2", "--out"])
         .arg(out)
@@ -132,6 +137,33 @@ fn a_dt_study_pairs_the_runs_packice_run_makes() {
     let printed = String::from_utf8_lossy(&second.stdout);
     assert!(printed.contains("0 run(s) to make, 4 saved"), "{printed}");
     assert_eq!(json(&out.join("study.json")), s);
+
+    // A run saved by another build is made again, unless the study is told to reuse it.
+    let saved = out.join("results/dt=0.4_seed4.json");
+    let mut run = json(&saved);
+    let (build, ice) = (
+        run["build"].as_str().unwrap().to_owned(),
+        run["ice_resistance_n"].clone(),
+    );
+    assert!(build.starts_with("packice "), "{build}");
+    run["build"] = "packice 0.0.0, executable 0000000000000000".into();
+    std::fs::write(&saved, run.to_string()).unwrap();
+    let reused = study_with(&scene, &out, &["--any-build"]);
+    common::assert_succeeded(&reused);
+    let printed = String::from_utf8_lossy(&reused.stdout);
+    assert!(printed.contains("0 run(s) to make, 4 saved"), "{printed}");
+    let again = study(&scene, &out);
+    common::assert_succeeded(&again);
+    let printed = String::from_utf8_lossy(&again.stdout);
+    assert!(
+        printed.contains("1 run(s) to make, 3 saved")
+            && printed.contains("1 of the runs to make were saved by another packice build"),
+        "{printed}"
+    );
+    // Made again by this build: the same result (only its wall time differs).
+    let remade = json(&saved);
+    assert_eq!(remade["build"].as_str(), Some(build.as_str()));
+    assert_eq!(remade["ice_resistance_n"], ice);
 }
 
 #[test]

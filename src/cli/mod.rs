@@ -1,6 +1,7 @@
 //! Subcommands of the `packice` binary.
 
 pub mod bench;
+pub mod build_id;
 pub mod check;
 pub mod ensemble;
 pub mod flow_lines;

@@ -19,6 +19,7 @@ use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, StudyRun};
 
+use super::build_id::this_build;
 use super::run_folder::write_resolved_scene;
 use super::setup::{SceneArgs, duration_s, on_ctrl_c, positive_speed, scene_parts, thread_count};
 use super::study_jobs::{self, Emit};
@@ -78,6 +79,10 @@ pub struct Args {
     /// line of the job list.
     #[arg(long, value_name = "K")]
     job: Option<usize>,
+    /// Reuse saved runs made by another packice build too (by default they are made again:
+    /// another build may have other physics).
+    #[arg(long)]
+    any_build: bool,
 }
 
 fn parse_knob(name: &str) -> Result<Knob, String> {
@@ -160,6 +165,7 @@ pub fn run(args: Args) -> Result<()> {
     // Every value's scene, checked before anything runs.
     let mut jobs = Vec::new();
     let mut runs = Vec::new();
+    let mut other_builds = 0;
     for value in &values {
         let text = knob
             .apply(&base.source, value)
@@ -174,8 +180,9 @@ pub fn run(args: Args) -> Result<()> {
             let index = runs.len() + jobs.len();
             let path = results_dir.join(format!("{}={name}_seed{seed}.json", knob.name()));
             match saved(&path, &text, speed, duration) {
-                Some(r) => runs.push(r),
-                None => {
+                Some(r) if args.any_build || r.build == this_build() => runs.push(r),
+                found => {
+                    other_builds += usize::from(found.is_some());
                     let mut loaded = loaded.clone();
                     loaded.scene.seed = seed;
                     jobs.push(Job {
@@ -201,6 +208,11 @@ pub fn run(args: Args) -> Result<()> {
         runs.len(),
         out.display()
     );
+    if other_builds > 0 {
+        println!(
+            "  {other_builds} of the runs to make were saved by another packice build and are              made again (--any-build reuses them)"
+        );
+    }
     if let Some(format) = args.emit {
         if jobs.is_empty() {
             println!(
@@ -411,6 +423,7 @@ fn one_run(job: &Job, speed: Real, duration: Option<Real>) -> Result<StudyRun> {
         steps: r.steps,
         dt_s: r.dt_s,
         scene_source: job.loaded.source.clone(),
+        build: this_build().to_owned(),
     };
     write_json(&run, &job.path)?;
     Ok(run)

@@ -174,6 +174,7 @@ mod tests {
             steps: 1,
             dt_s: 1e-5,
             scene_source: String::new(),
+            build: String::new(),
         }
     }
 

@@ -50,6 +50,11 @@ pub struct StudyRun {
     pub dt_s: Real,
     /// The variant's scene text (a saved run is reused only for the same text).
     pub scene_source: String,
+    /// The packice build that made it (its version and executable's digest; empty for runs
+    /// saved before builds were recorded): a saved run is reused only by the same build,
+    /// unless the study is told otherwise.
+    #[serde(default)]
+    pub build: String,
 }
 
 /// One value's line of the study.
