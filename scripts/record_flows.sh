@@ -113,12 +113,17 @@ for run in "${runs[@]}"; do
       || { echo "error: quick's [ship] text changed; update $0" >&2; exit 1; }
     scene=$held_scene
     out=$work/held_U$speed
+    # A held run made at another pose or to another end time is made again.
+    if [ -f "$out/flow_U$speed.json" ] && ! cmp -s "$held_scene" "$out/held_scene.toml"; then
+      rm -f "$out/flow_U$speed.json"
+    fi
     if [ ! -f "$out/flow_U$speed.json" ]; then
       rm -rf "$out"
       echo "== $speed m/s held at heave $heave m, pitch $pitch rad, to t = $end s ($(date -u +%T))"
       PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
         --mesh "$mesh" --scene "$scene" \
         --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600
+      cp "$held_scene" "$out/held_scene.toml"
     fi
   fi
   cp "$out/flow_U$speed.json" "$into/"

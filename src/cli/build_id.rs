@@ -4,17 +4,27 @@
 
 use std::sync::OnceLock;
 
-/// "packice VERSION, executable DIGEST" (the digest: FNV-1a, 64 bits, of the file's bytes;
-/// "unreadable" where the executable cannot be read).
+/// What [`this_build`] says where the executable cannot be read.
+const UNREADABLE: &str = "unreadable";
+
+/// "packice VERSION, executable DIGEST" (the digest: FNV-1a, 64 bits, of the file's bytes,
+/// read through `/proc/self/exe` where there is one, so that a rebuild after the start does
+/// not change it; "unreadable" where the executable cannot be read).
 pub fn this_build() -> &'static str {
     static BUILD: OnceLock<String> = OnceLock::new();
     BUILD.get_or_init(|| {
-        let digest = std::env::current_exe().and_then(std::fs::read).map_or_else(
-            |_| "unreadable".to_owned(),
-            |bytes| format!("{:016x}", fnv1a(&bytes)),
-        );
+        let bytes = std::fs::read("/proc/self/exe")
+            .or_else(|_| std::env::current_exe().and_then(std::fs::read));
+        let digest =
+            bytes.map_or_else(|_| UNREADABLE.to_owned(), |b| format!("{:016x}", fnv1a(&b)));
         format!("packice {}, executable {digest}", env!("CARGO_PKG_VERSION"))
     })
+}
+
+/// Whether a run saved with `build` was made by this build (never where either executable
+/// was unreadable: then nothing says they are the same).
+pub fn same_build(build: &str) -> bool {
+    build == this_build() && !build.ends_with(UNREADABLE)
 }
 
 /// FNV-1a over `bytes`, 64 bits.
@@ -34,5 +44,11 @@ mod tests {
         assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
         assert_eq!(fnv1a(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn an_unreadable_executable_matches_no_saved_run() {
+        assert!(same_build(this_build()) || this_build().ends_with(UNREADABLE));
+        assert!(!same_build("packice 0.1.0, executable unreadable"));
     }
 }

@@ -19,7 +19,7 @@ use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, StudyRun};
 
-use super::build_id::this_build;
+use super::build_id::{same_build, this_build};
 use super::run_folder::write_resolved_scene;
 use super::setup::{SceneArgs, duration_s, on_ctrl_c, positive_speed, scene_parts, thread_count};
 use super::study_jobs::{self, Emit};
@@ -104,6 +104,8 @@ struct Job {
 
 pub fn run(args: Args) -> Result<()> {
     let base = args.scene.load()?;
+    // This executable's digest now, before a run could take long enough for it to be rebuilt.
+    this_build();
     let knob = args.knob;
     let Some(ship) = &base.scene.ship else {
         bail!("{} has no [ship]: nothing to study", base.origin);
@@ -180,7 +182,7 @@ pub fn run(args: Args) -> Result<()> {
             let index = runs.len() + jobs.len();
             let path = results_dir.join(format!("{}={name}_seed{seed}.json", knob.name()));
             match saved(&path, &text, speed, duration) {
-                Some(r) if args.any_build || r.build == this_build() => runs.push(r),
+                Some(r) if args.any_build || same_build(&r.build) => runs.push(r),
                 found => {
                     other_builds += usize::from(found.is_some());
                     let mut loaded = loaded.clone();
@@ -210,7 +212,8 @@ pub fn run(args: Args) -> Result<()> {
     );
     if other_builds > 0 {
         println!(
-            "  {other_builds} of the runs to make were saved by another packice build and are              made again (--any-build reuses them)"
+            "  {other_builds} of the runs to make were saved by another packice build and are \
+             made again (--any-build reuses them)"
         );
     }
     if let Some(format) = args.emit {

@@ -156,10 +156,11 @@ fn ship_problem(s: &Scene) -> Option<Problem> {
             if beam_m.get() >= s.tank.width_m.get() {
                 return problem("ship.hull.beam_m", "the ship is wider than the tank");
             }
-            // The keel and the deck stay on their sides of the calm water at the ends.
+            // The keel and the deck stay on their sides of the calm water at the ends (no
+            // point of the hull is further than Loa from G).
             let (heave, pitch) = (ship.start_heave_m.get(), ship.start_pitch_rad.get());
             let room = draft_m.get().min(depth_m.get() - draft_m.get());
-            if heave.abs() + 0.5 * lpp_m.get() * pitch.abs() >= room {
+            if heave.abs() + loa_m.get() * pitch.abs() >= room {
                 return problem(
                     "ship.start_heave_m",
                     format!(
@@ -170,7 +171,20 @@ fn ship_problem(s: &Scene) -> Option<Problem> {
             }
             loa_m.get()
         }
-        Hull::Stl { .. } => 0.0,
+        Hull::Stl { draft_m, .. } => {
+            // The keel stays below the calm water (the mesh's depth is known only once read).
+            let heave = ship.start_heave_m.get();
+            if heave >= draft_m.get() {
+                return problem(
+                    "ship.start_heave_m",
+                    format!(
+                        "a start heave of {heave} m lifts the keel out of the water (draft \
+                         {draft_m} m)"
+                    ),
+                );
+            }
+            0.0
+        }
     };
     let bow = ship.start_bow_x_m.get();
     if bow - loa < 0.0 {
