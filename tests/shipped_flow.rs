@@ -63,11 +63,13 @@ fn holds_a_ships_flow(r: &Recording) -> f64 {
     ahead.surface_z
 }
 
-#[test]
-fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
-    // assets/flows/refined: foam_case's refined level, sampled every 5 cm, gzipped; not
-    // embedded, replayed with `[flow] path` or `study --knob flow --values recorded:...`.
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/flows/refined");
+/// The recordings in `assets/flows/<folder>` (not embedded: replayed with `[flow] path` or
+/// `study --knob flow --values recorded:...`) fit the paper's ship, sampled every `step_m`;
+/// returns them.
+fn fits_the_paper_ship(folder: &str, step_m: f64) -> Vec<Recording> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/flows")
+        .join(folder);
     let recordings = packice::run::recordings::load_recordings(Some(&dir)).unwrap();
     assert!(!recordings.is_empty());
     let loaded = packice::scene::load("quick").unwrap();
@@ -82,8 +84,33 @@ fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
         assert_eq!(r.hull.mismatch(&RecordedHull::of(&hull)), None);
         assert!((r.below_surface_m - depth).abs() < 1e-12);
         assert!(r.mirrored);
-        assert_eq!(r.grid.step, 0.05);
+        assert_eq!(r.grid.step, step_m);
         holds_a_ships_flow(r);
+    }
+    recordings
+}
+
+#[test]
+fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
+    // foam_case's refined level, sampled every 5 cm, gzipped.
+    fits_the_paper_ship("refined", 0.05);
+}
+
+#[test]
+fn the_held_coarse_recordings_are_averaged_a_hull_length_of_flow_after_the_ramp() {
+    // The coarse level with the ship held at its settled sinkage and trim (docs/coupled.md,
+    // "The start's heave transient"): each window starts at least Lpp / U after the 0.5 s
+    // surge ramp, once the water has passed along the whole hull.
+    for r in fits_the_paper_ship("coarse-held", 0.1) {
+        assert_eq!(r.scene, "quick-open-water-held");
+        let after_ramp = r.window_s.0 - 0.5;
+        assert!(
+            after_ramp >= 4.82 / r.speed_mps,
+            "{} m/s: window from {} s",
+            r.speed_mps,
+            r.window_s.0
+        );
+        assert!(r.steps >= 90, "{} steps", r.steps);
     }
 }
 
