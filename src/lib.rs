@@ -13,6 +13,7 @@ pub mod bench;
 pub mod check;
 pub mod coupling;
 pub mod dem;
+pub mod digest;
 pub mod error;
 pub mod fluid;
 pub mod geometry;

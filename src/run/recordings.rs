@@ -1,5 +1,6 @@
 //! The recorded flows' files: finding, reading and fingerprinting them.
 
+use crate::digest::Fnv1a;
 use crate::fluid::sampled::Recording;
 use crate::fluid::shipped::{SHIPPED_FOLDER, shipped_recordings, shipped_texts};
 use crate::math::Real;
@@ -49,24 +50,7 @@ pub fn recordings_fingerprint(path: Option<&std::path::Path>) -> Result<String> 
             }
         }
     }
-    Ok(format!("{:016x}", hash.0))
-}
-
-/// 64-bit FNV-1a.
-struct Fnv1a(u64);
-
-impl Default for Fnv1a {
-    fn default() -> Self {
-        Fnv1a(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Fnv1a {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
+    Ok(hash.hex())
 }
 
 /// The recording at `path`, or every `flow_U*.json` in the folder `path`.
