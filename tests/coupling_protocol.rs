@@ -119,6 +119,31 @@ fn finish(child: Child, within: Duration) -> std::process::Output {
     child.wait_with_output().unwrap()
 }
 
+/// Ends a run at solver time `t` as the CFD would: a goodbye, answered in kind, and packice
+/// exits with success.
+fn say_goodbye(peer: &CfdRequester, child: Child, t: f64) {
+    let bye = peer
+        .ask(&Message::new(Body::Goodbye {
+            time: Some(t),
+            reason: Some("end time".into()),
+        }))
+        .unwrap();
+    assert!(matches!(bye.body, Body::Goodbye { .. }));
+    common::assert_succeeded(&finish(child, Duration::from_secs(60)));
+}
+
+/// The numbers of the last row of the CSV file at `path`.
+fn last_row(path: &Path) -> Vec<f64> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect()
+}
+
 fn motion_and_points(m: &Message) -> (HullMotion, Vec<[f64; 3]>) {
     let motion = match &m.body {
         Body::Welcome { motion, .. } | Body::Motion { motion, .. } => *motion,
@@ -175,15 +200,7 @@ fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded
         motion = next;
         points = next_points;
     }
-    let bye = peer
-        .ask(&Message::new(Body::Goodbye {
-            time: Some(t),
-            reason: Some("end time".into()),
-        }))
-        .unwrap();
-    assert!(matches!(bye.body, Body::Goodbye { .. }));
-    let out = finish(child, Duration::from_secs(60));
-    common::assert_succeeded(&out);
+    say_goodbye(&peer, child, t);
 
     let folder = dir.path().join("out");
     let summary: serde_json::Value =
@@ -223,14 +240,7 @@ fn steps_of_uneven_length_advance_the_hull_consistently_and_the_flow_is_recorded
     let series = std::fs::read_to_string(folder.join("timeseries_U0.800.csv")).unwrap();
     assert_eq!(series.lines().count(), steps + 1);
     // The probe's samples are what the mock sent for it.
-    let probes = std::fs::read_to_string(folder.join("probes_U0.800.csv")).unwrap();
-    let last: Vec<f64> = probes
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let last = last_row(&folder.join("probes_U0.800.csv"));
     assert!((last[0] - t).abs() < 1e-12);
     assert!((last[2] - 0.002).abs() < 1e-15, "{last:?}");
 
@@ -613,24 +623,9 @@ fn a_ship_held_at_a_start_sinkage_and_trim_sails_at_it_from_the_first_motion() {
         assert!((z - heave).abs() < 1e-12, "step {k}: heave {z}");
         assert_eq!(motion.angles, [0.0, pitch, 0.0], "step {k}");
     }
-    let bye = peer
-        .ask(&Message::new(Body::Goodbye {
-            time: Some(t),
-            reason: Some("end time".into()),
-        }))
-        .unwrap();
-    assert!(matches!(bye.body, Body::Goodbye { .. }));
-    common::assert_succeeded(&finish(child, Duration::from_secs(60)));
+    say_goodbye(&peer, child, t);
     // The time series reports the pose from floating level at the design draft.
-    let series =
-        std::fs::read_to_string(dir.path().join("out").join("timeseries_U0.800.csv")).unwrap();
-    let last: Vec<f64> = series
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let last = last_row(&dir.path().join("out").join("timeseries_U0.800.csv"));
     assert!((last[2] - heave).abs() < 1e-12, "heave_m {}", last[2]);
     assert!((last[3] - pitch).abs() < 1e-15, "pitch_rad {}", last[3]);
 }
