@@ -8,7 +8,7 @@
 # recordings"). On 2 cores about 15 minutes a speed on coarse.
 #
 #   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
-#                           [--hold | --pose-from DIR]
+#                           [--hold | --pose-from DIR] [--write-interval W]
 #                           [SPEED:END_TIME[:DT] ...]
 #
 # --hold: record without the start's heave transient (docs/coupled.md). After each speed's
@@ -18,6 +18,10 @@
 # assets/flows/LEVEL-held). --pose-from DIR takes the settled pose from another level's work
 # folder instead (DIR/out_U<speed>/timeseries_U<speed>.csv, e.g. coarse's for refined: at
 # 1.304 m/s their free runs settle 0.3 mm and 0.25 mrad apart) and makes no free run here.
+#
+# --write-interval W: the solver writes its fields every W s of CFD time (default: at the
+# end only), and packice saves its state at each write, so that a run stopped by a crash or
+# the end of a session can go on from its latest write (foam_case/Allrun --resume).
 #
 # S is the sample grid's spacing in m (the scene's [flow] sample_spacing_m; default 0.1 on
 # coarse, 0.05 on refined and medium, whose cells beside the hull are 1.25-2.5 cm).
@@ -35,6 +39,7 @@ spacing=
 into=
 hold=0
 pose_from=
+write_interval=
 runs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -44,6 +49,7 @@ while [ $# -gt 0 ]; do
     --into) into=$2; shift 2 ;;
     --hold) hold=1; shift ;;
     --pose-from) hold=1; pose_from=$(realpath "$2"); shift 2 ;;
+    --write-interval) write_interval=$2; shift 2 ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
@@ -96,7 +102,8 @@ for run in "${runs[@]}"; do
     echo "== $speed m/s to t = $end s (step $dt s), recorded from $record_after s ($(date -u +%T))"
     PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
       --mesh "$mesh" --scene "$scene" \
-      --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600
+      --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600 \
+      --write-interval "${write_interval:-$end}"
   fi
   if [ "$hold" = 1 ]; then
     # The free run's settled pose, held from the start.
@@ -122,7 +129,8 @@ for run in "${runs[@]}"; do
       echo "== $speed m/s held at heave $heave m, pitch $pitch rad, to t = $end s ($(date -u +%T))"
       PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
         --mesh "$mesh" --scene "$scene" \
-        --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600
+        --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600 \
+        --write-interval "${write_interval:-$end}"
       cp "$held_scene" "$out/held_scene.toml"
     fi
   fi

@@ -72,6 +72,7 @@ fn hello() -> Hello {
         patches: vec!["hull".into()],
         symmetry: Symmetry::Y0,
         time: 0.0,
+        index: 0,
         domain_min: Some([-10.0, 0.0, -2.0]),
         domain_max: Some([50.0, 3.0, 1.0]),
         zone_min: Some([-0.5, 0.0, -0.4]),
@@ -95,6 +96,7 @@ fn step_message(index: u64, time: f64, dt: f64, points: &[[f64; 3]], ap_x: f64) 
         index,
         time,
         dt,
+        written: false,
         force_pressure: [HALF_HULL_FX_N, 0.0, 0.0],
         force_viscous: [0.0; 3],
         moment_pressure: [0.0; 3],
@@ -628,4 +630,272 @@ fn a_ship_held_at_a_start_sinkage_and_trim_sails_at_it_from_the_first_motion() {
     let last = last_row(&dir.path().join("out").join("timeseries_U0.800.csv"));
     assert!((last[2] - heave).abs() < 1e-12, "heave_m {}", last[2]);
     assert!((last[3] - pitch).abs() < 1e-15, "pitch_rad {}", last[3]);
+}
+
+/// The short ship of [`scene`] with heave and pitch free.
+fn floating_scene(dir: &Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(scene(dir))
+        .unwrap()
+        .replace("heave = \"fixed\"", "heave = \"free\"")
+        .replace("pitch = \"fixed\"", "pitch = \"free\"");
+    assert!(text.contains("pitch = \"free\""));
+    let path = dir.join("floating.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// A mock solver whose water holds the ship up by springs about its rest pose (the weight
+/// and the hydrostatic stiffnesses of `packice hydrostatics`), and that writes its fields
+/// every 10th step.
+struct FloatingMock {
+    weight_n: f64,
+    heave_n_m: f64,
+    pitch_nm_rad: f64,
+}
+
+impl FloatingMock {
+    fn of(scene: &Path) -> Self {
+        let out = common::packice()
+            .arg("hydrostatics")
+            .arg(scene)
+            .arg("--json")
+            .output()
+            .unwrap();
+        common::assert_succeeded(&out);
+        let h: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let at = &h["at_draft"];
+        let g = 9.80665;
+        let rho = h["water_density_kg_m3"].as_f64().unwrap();
+        let weight_n = h["design_mass_kg"].as_f64().unwrap() * g;
+        FloatingMock {
+            weight_n,
+            heave_n_m: rho * g * at["waterplane_area_m2"].as_f64().unwrap(),
+            pitch_nm_rad: weight_n * at["gm_l_m"].as_f64().unwrap(),
+        }
+    }
+
+    /// The uneven step k ends (0.010, 0.013, 0.007 s in turn).
+    fn dt(k: u64) -> f64 {
+        [0.010, 0.013, 0.007][k as usize % 3]
+    }
+
+    /// Step `k` at time `t` with the mesh moved by `motion`: the half hull's force and
+    /// moment, the hull's centroid where the mesh has it, and the mock's flow at `points`.
+    fn step(&self, k: u64, t: f64, motion: &HullMotion, points: &[[f64; 3]]) -> Message {
+        let ap_x = motion.centre_at(t)[0] - motion.centre0[0];
+        let c = motion.centre_at(t);
+        let heave = c[2] - motion.centre0[2];
+        let pitch = motion.angles_at(t)[1];
+        let f = [
+            HALF_HULL_FX_N,
+            0.0,
+            // 2 % short of the weight, and a trimming moment: the ship sinks and trims.
+            0.5 * (0.98 * self.weight_n - self.heave_n_m * heave),
+        ];
+        let m_g = 0.5 * (0.001 * self.weight_n - self.pitch_nm_rad * pitch);
+        // About the CFD origin: the force acts at G.
+        let moment = [
+            c[1] * f[2] - c[2] * f[1],
+            c[2] * f[0] - c[0] * f[2] + m_g,
+            c[0] * f[1] - c[1] * f[0],
+        ];
+        let rest_centroid = packice::math::Vector3::from(motion.centre0)
+            + packice::math::Vector3::new(0.2, 0.05, -0.03);
+        let centroid = motion.point_at(&rest_centroid, t);
+        let mut m = step_message(k, t, Self::dt(k), points, ap_x);
+        if let Body::Step(s) = &mut m.body {
+            s.written = k.is_multiple_of(10);
+            s.force_pressure = f;
+            s.moment_pressure = moment;
+            s.hull_centroid = Some([centroid.x, centroid.y, centroid.z]);
+        }
+        m
+    }
+}
+
+/// Where a mock solver stands: the last motion, the points and the time.
+type MockAt = (HullMotion, Vec<[f64; 3]>, f64);
+
+/// Drives `peer` through steps `ks` from `(motion, points)` at time `t`; returns the replies
+/// (as their frames) and where the mock stands after the last.
+fn drive(
+    peer: &CfdRequester,
+    mock: &FloatingMock,
+    ks: std::ops::RangeInclusive<u64>,
+    (mut motion, mut points, mut t): MockAt,
+) -> (Vec<Vec<Vec<u8>>>, MockAt) {
+    let mut replies = Vec::new();
+    for k in ks {
+        t += FloatingMock::dt(k);
+        let reply = peer.ask(&mock.step(k, t, &motion, &points)).unwrap();
+        replies.push(reply.encode());
+        (motion, points) = motion_and_points(&reply);
+    }
+    (replies, (motion, points, t))
+}
+
+/// A file's text with the named CSV columns blanked (the wall-clock ones).
+fn without_columns(path: &Path, blank: &[&str]) -> String {
+    let text = std::fs::read_to_string(path).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let drop: Vec<usize> = blank
+        .iter()
+        .map(|b| header.iter().position(|h| h == b).unwrap())
+        .collect();
+    text.lines()
+        .map(|l| {
+            l.split(',')
+                .enumerate()
+                .map(|(i, v)| if drop.contains(&i) { "" } else { v })
+                .collect::<Vec<_>>()
+                .join(",")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn serve_args(dir: &Path, scene: &Path, endpoint: &str, extra: &[&str]) -> Child {
+    common::packice()
+        .arg("serve")
+        .arg(scene)
+        .args(["--speed", &SPEED.to_string(), "--endpoint", endpoint])
+        .args(["--timeout", "20"])
+        .args(extra)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let scene_a = floating_scene(a.path());
+    let scene_b = floating_scene(b.path());
+    let mock = FloatingMock::of(&scene_a);
+    let start = |peer: &CfdRequester| {
+        let (motion, points) =
+            motion_and_points(&peer.ask(&Message::new(Body::Hello(hello()))).unwrap());
+        (motion, points, 0.0)
+    };
+
+    // A: 40 steps unbroken.
+    let endpoint = common::free_endpoint();
+    let child = serve_args(a.path(), &scene_a, &endpoint, &[]);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let first = start(&peer);
+    let (replies_a, (_, _, t_end)) = drive(&peer, &mock, 1..=40, first);
+    say_goodbye(&peer, child, t_end);
+    // The ship floats on the mock's springs: it heaves and pitches (the state a resume must
+    // carry holds accelerations, not only a pose).
+    let series = a.path().join("out/timeseries_U0.800.csv");
+    let last = last_row(&series);
+    assert!(last[2].abs() > 1e-6 && last[3].abs() > 1e-9, "{last:?}");
+
+    // B: the same to step 25, then killed; the newest two written steps are saved.
+    let endpoint = common::free_endpoint();
+    let mut child = serve_args(b.path(), &scene_b, &endpoint, &[]);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let first = start(&peer);
+    let (replies_b, (_, _, _)) = drive(&peer, &mock, 1..=25, first.clone());
+    assert_eq!(replies_b, replies_a[..25]);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    drop(peer);
+    let saved = b.path().join("out/checkpoints/U0.800.cfd");
+    let mut names: Vec<String> = std::fs::read_dir(&saved)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["10.ckpt", "20.ckpt"]);
+
+    // Resumed after step 20: the restarted solver's hello at step 20's time is welcomed with
+    // the reply to step 20, and every later reply is A's, bit for bit.
+    let t20 = (1..=20).fold(0.0, |t, k| t + FloatingMock::dt(k));
+    let endpoint = common::free_endpoint();
+    let child = serve_args(b.path(), &scene_b, &endpoint, &["--resume", "20"]);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let welcome = peer
+        .ask(&Message::new(Body::Hello(Hello {
+            index: 20,
+            time: t20,
+            ..hello()
+        })))
+        .unwrap();
+    let reply_20 = Message::decode(&replies_a[19]).unwrap();
+    let (motion, points) = motion_and_points(&welcome);
+    assert_eq!((motion, points.clone()), motion_and_points(&reply_20));
+    let (replies_resumed, (_, _, t)) = drive(&peer, &mock, 21..=40, (motion, points, t20));
+    assert_eq!(t, t_end);
+    assert!(
+        replies_resumed == replies_a[20..],
+        "the resumed replies differ"
+    );
+    say_goodbye(&peer, child, t);
+    // The outputs are the unbroken run's, wall-clock columns aside.
+    let (out_a, out_b) = (a.path().join("out"), b.path().join("out"));
+    for file in ["flow_U0.800.json", "probes_U0.800.csv"] {
+        assert!(
+            std::fs::read(out_a.join(file)).unwrap() == std::fs::read(out_b.join(file)).unwrap(),
+            "{file} differs"
+        );
+    }
+    for (file, wall) in [
+        ("cfd_U0.800.csv", &["wait_s", "dem_s", "answer_s"][..]),
+        ("timeseries_U0.800.csv", &["wall_s"][..]),
+    ] {
+        assert_eq!(
+            without_columns(&out_a.join(file), wall),
+            without_columns(&out_b.join(file), wall),
+            "{file}"
+        );
+    }
+
+    // A resume that does not fit is refused, naming why: a step with no checkpoint (the
+    // resumed run saved steps 30 and 40), a solver restarted at another step.
+    let out = common::packice()
+        .arg("serve")
+        .arg(&scene_b)
+        .args(["--speed", "0.8", "--resume", "25", "--out"])
+        .arg(&out_b)
+        .output()
+        .unwrap();
+    let e = common::stderr_of_failure(&out);
+    assert!(
+        e.contains("no checkpoint of CFD step 25") && e.contains("it has steps 30, 40"),
+        "{e}"
+    );
+    let endpoint = common::free_endpoint();
+    let child = serve_args(b.path(), &scene_b, &endpoint, &["--resume", "30"]);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let refused = peer
+        .ask(&Message::new(Body::Hello(Hello {
+            index: 29,
+            time: t20,
+            ..hello()
+        })))
+        .unwrap();
+    match refused.body {
+        Body::Refuse { reason } => assert!(
+            reason.contains("starts at step 29") && reason.contains("resumes after step 30"),
+            "{reason}"
+        ),
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+    common::stderr_of_failure(&finish(child, Duration::from_secs(60)));
+}
+
+#[test]
+fn a_fresh_serve_refuses_a_solver_restarted_from_a_written_step() {
+    let (reason, _) = refused_hello(
+        |h| h.index = 20,
+        packice::coupling::protocol::PROTOCOL_VERSION,
+    );
+    assert!(
+        reason.contains("restarted from step 20") && reason.contains("--resume 20"),
+        "{reason}"
+    );
 }

@@ -343,6 +343,7 @@ void packiceCoupling::connect()
             for (const word& w : patchNames_) h.patches.push_back(w);
             h.symmetry = symmetry_;
             h.time = time_.value();
+            h.index = time_.timeIndex();
             h.domainMin = toVec3(domain.min());
             h.domainMax = toVec3(domain.max());
             h.zoneMin = toVec3(zmin);
@@ -651,6 +652,9 @@ bool packiceCoupling::execute()
             s.index = index;
             s.time = time_.value();
             s.dt = time_.deltaTValue();
+            // execute() runs in the next Time::run(), after this step's write(), and
+            // writeTime() is reset only by the next ++runTime
+            s.written = time_.writeTime();
             s.forcePressure = toVec3(forces_->pressureForce());
             s.forceViscous = toVec3(forces_->viscousForce());
             s.momentPressure = toVec3(forces_->pressureMoment());

@@ -177,6 +177,7 @@ Frames encode(const Hello& m)
     h["patches"] = m.patches;
     h["symmetry"] = m.symmetry;
     h["time"] = num(m.time);
+    h["index"] = m.index;
     h["domain_min"] = vec(m.domainMin);
     h["domain_max"] = vec(m.domainMax);
     h["zone_min"] = vec(m.zoneMin);
@@ -200,6 +201,10 @@ Frames encode(const Step& m)
     h["index"] = m.index;
     h["time"] = num(m.time);
     h["dt"] = num(m.dt);
+    if (m.written)
+    {
+        h["written"] = true;
+    }
     h["force_pressure"] = vec(m.forcePressure);
     h["force_viscous"] = vec(m.forceViscous);
     h["moment_pressure"] = vec(m.momentPressure);

@@ -1,7 +1,7 @@
 /*---------------------------------------------------------------------------*\
     packice coupling, OpenFOAM side: the protocol codec and transport.
 
-    PROTOCOL.md, version 2: every message is multipart, frame 0 a UTF-8 JSON
+    PROTOCOL.md, version 3: every message is multipart, frame 0 a UTF-8 JSON
     header, frames 1..k little-endian binary64 arrays, one per entry of the
     header's "arrays" list. This file knows nothing of OpenFOAM: plain C++11,
     so that the JSON library and the OpenFOAM headers never meet.
@@ -21,7 +21,7 @@
 namespace packice
 {
 
-static const int protocolVersion = 2;
+static const int protocolVersion = 3;
 extern const char* const frameConvention;   // compared verbatim in the hello
 extern const char* const unitsConvention;   // "SI"
 
@@ -59,6 +59,7 @@ struct Hello
     std::vector<std::string> patches;
     std::string symmetry;          // "none" | "y0"
     double time = 0;
+    long index = 0;                // time index: 0 fresh, K on a restart from step K
     Vec3 domainMin{{0, 0, 0}}, domainMax{{0, 0, 0}};
     Vec3 zoneMin{{0, 0, 0}}, zoneMax{{0, 0, 0}};
 };
@@ -68,6 +69,7 @@ struct Step
     long index = 0;
     double time = 0;
     double dt = 0;
+    bool written = false;          // the fields at `time` were written before this step
     Vec3 forcePressure{{0, 0, 0}}, forceViscous{{0, 0, 0}};
     Vec3 momentPressure{{0, 0, 0}}, momentViscous{{0, 0, 0}};
     bool hasHullCentroid = false;  // optional entry "hull_centroid"

@@ -27,7 +27,7 @@ import numpy as np
 import zmq
 
 FRAME = "x-forward y-port z-up; origin AP, centreline, calm waterline"
-PROTOCOL = 2
+PROTOCOL = 3
 
 
 class Violation(Exception):
@@ -205,6 +205,7 @@ def main():
         else:
             points = parse_points(args.points)
         t0 = float(h["time"])
+        check(h.get("index") == 0, f"a fresh start's hello has index {h.get('index')!r}, not 0")
         sock.send_multipart(encode(
             {"type": "welcome", "units": "SI", "frame": FRAME, "scene": "mock",
              "surface": surface, "motion": motion(t0)},
@@ -233,6 +234,7 @@ def main():
                   f"time {t} dt {dt} after time {last_time}")
             for k in ("force_pressure", "force_viscous", "moment_pressure", "moment_viscous"):
                 vec3(h, k)
+            check(isinstance(h.get("written", False), bool), f"written is {h.get('written')!r}")
             if "hull_centroid" in h:
                 # optional: the patches' centroid must move with the commanded pose
                 cen = vec3(h, "hull_centroid")

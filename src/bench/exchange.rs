@@ -31,6 +31,7 @@ fn request(points: usize) -> Message {
         index: 1,
         time: 0.1,
         dt: 0.01,
+        written: false,
         force_pressure: [-10.0, 0.0, 4000.0],
         force_viscous: [-2.0, 0.0, 0.0],
         moment_pressure: [0.0, 10.0, 0.0],

@@ -12,11 +12,11 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 
 use packice::coupling::link::CfdLink;
-use packice::coupling::protocol::{self, Body, PROTOCOL_VERSION};
+use packice::coupling::protocol::{self, Body, Message, PROTOCOL_VERSION};
 use packice::open_water;
 use packice::output::run_view;
 use packice::run::checkpoint::FrameLog;
-use packice::run::coupled::{Answer, CoupledSpeed, refusal, stop};
+use packice::run::coupled::{Answer, CfdCheckpoint, CoupledSpeed, refusal, run_digest, stop};
 use packice::run::prepared::Prepared;
 use packice::scene::{self, Flow, NonNegative, OpenfoamFlow, Positive};
 
@@ -67,6 +67,12 @@ pub struct Args {
     /// Simulated seconds between checkpoints.
     #[arg(long, default_value_t = 1.0)]
     checkpoint_every: f64,
+    /// Continue the run in --out after CFD step K, from its checkpoint of that step
+    /// (`checkpoints/U<speed>.cfd/K.ckpt`, saved at each step the solver wrote its fields):
+    /// the solver must restart from the time it wrote at step K (foam_case/Allrun --resume
+    /// does both). The scene, speed and duration must be the run's.
+    #[arg(long, value_name = "K")]
+    resume: Option<u64>,
     #[command(flatten)]
     seed: SeedArg,
 }
@@ -121,7 +127,16 @@ pub fn run(args: Args) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("run-{}-coupled", s.name)));
-    fresh_run_folder(&out)?;
+    let tag = format!("U{speed:.3}");
+    let cfd_checkpoints = out.join("checkpoints").join(format!("{tag}.cfd"));
+    let digest = run_digest(s, speed, duration);
+    let resumed = match args.resume {
+        Some(k) => Some(read_cfd_checkpoint(&cfd_checkpoints, k, &out)?),
+        None => {
+            fresh_run_folder(&out)?;
+            None
+        }
+    };
     RunManifest {
         packice_version: env!("CARGO_PKG_VERSION").to_owned(),
         scene_arg: args.scene.scene.clone(),
@@ -152,6 +167,17 @@ pub fn run(args: Args) -> Result<()> {
         checkpoint_every_s,
     };
     let mut coupled = CoupledSpeed::new(s, &hull, &field, &prepared, speed, duration)?;
+    let mut frames = FrameLog::default();
+    if let Some(checkpoint) = resumed {
+        let k = checkpoint.index();
+        frames = coupled
+            .resume(checkpoint, &digest)
+            .with_context(|| format!("resuming `{}` after CFD step {k}", out.display()))?;
+        println!(
+            "resuming after CFD step {k} (t = {} s in the solver)",
+            coupled.cfd_time()
+        );
+    }
     let link = CfdLink::bind(&cfg.endpoint, Duration::from_secs_f64(cfg.timeout_s.get()))
         .with_context(|| format!("listening on {}", cfg.endpoint))?;
     println!(
@@ -162,9 +188,11 @@ pub fn run(args: Args) -> Result<()> {
         cfg.timeout_s,
         out.display()
     );
-    let tag = format!("U{speed:.3}");
-    let mut frames = FrameLog::default();
-    let result = serve(&link, &mut coupled, &shared, &tag, &mut frames);
+    let cfd = CfdCheckpoints {
+        dir: &cfd_checkpoints,
+        digest: &digest,
+    };
+    let result = serve(&link, &mut coupled, &shared, &tag, &cfd, &mut frames);
     if result.is_err() {
         // A checkpoint of the state the failure found, beside the outputs.
         let mut checkpoint = coupled.runner.checkpoint();
@@ -188,6 +216,75 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
+/// The checkpoint of step `k` in `dir`, or why there is none (the steps there are).
+fn read_cfd_checkpoint(dir: &Path, k: u64, out: &Path) -> Result<CfdCheckpoint> {
+    let path = dir.join(format!("{k}.ckpt"));
+    if !path.exists() {
+        let have = saved_steps(dir);
+        bail!(
+            "--resume {k}: `{}` has no checkpoint of CFD step {k} ({}); a checkpoint is saved              at each step the solver writes its fields",
+            out.display(),
+            if have.is_empty() {
+                "it has none".to_owned()
+            } else {
+                format!(
+                    "it has steps {}",
+                    have.iter()
+                        .map(u64::to_string)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+        );
+    }
+    Ok(CfdCheckpoint::read(&path)?)
+}
+
+/// The steps of the checkpoints in `dir`, in order.
+fn saved_steps(dir: &Path) -> Vec<u64> {
+    let mut steps: Vec<u64> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            name.strip_suffix(".ckpt")?.parse().ok()
+        })
+        .collect();
+    steps.sort_unstable();
+    steps
+}
+
+/// Where the checkpoints at the solver's writes go, and the run they belong to.
+struct CfdCheckpoints<'a> {
+    dir: &'a Path,
+    digest: &'a str,
+}
+
+/// How many checkpoints at the solver's writes are kept (the newest): the last may be of a
+/// time whose fields the solver had not finished writing when it stopped.
+const CFD_CHECKPOINTS_KEPT: usize = 2;
+
+impl CfdCheckpoints<'_> {
+    /// Saves the state after the reply `reply` to the step just answered, and removes all but
+    /// the newest [`CFD_CHECKPOINTS_KEPT`].
+    fn save(&self, coupled: &CoupledSpeed, reply: &Message, frames: &FrameLog) -> Result<()> {
+        let Some(checkpoint) = coupled.cfd_checkpoint(reply, frames, self.digest) else {
+            return Ok(());
+        };
+        std::fs::create_dir_all(self.dir)
+            .with_context(|| format!("creating `{}`", self.dir.display()))?;
+        let k = checkpoint.index();
+        checkpoint.write(&self.dir.join(format!("{k}.ckpt")))?;
+        let steps = saved_steps(self.dir);
+        for old in &steps[..steps.len().saturating_sub(CFD_CHECKPOINTS_KEPT)] {
+            let path = self.dir.join(format!("{old}.ckpt"));
+            std::fs::remove_file(&path)
+                .with_context(|| format!("removing `{}`", path.display()))?;
+        }
+        Ok(())
+    }
+}
+
 /// Answers the solver until the run ends, writing frames and checkpoints into `frames` as it
 /// goes; returns why it ended.
 fn serve(
@@ -195,6 +292,7 @@ fn serve(
     coupled: &mut CoupledSpeed,
     shared: &Shared,
     tag: &str,
+    cfd: &CfdCheckpoints,
     frames: &mut FrameLog,
 ) -> Result<String> {
     let dir = shared.out.join("frames").join(tag);
@@ -252,7 +350,17 @@ fn serve(
             }
         };
         match answer {
-            Answer::Continue(reply) => link.reply(&reply)?,
+            Answer::Continue(reply) => {
+                if matches!(&message.body, Body::Step(step) if step.written) {
+                    // Before the reply: once the solver has it, it may stop at any time.
+                    if let Err(e) = cfd.save(coupled, &reply, frames) {
+                        let why = format!("packice failed to save its checkpoint: {e:#}");
+                        let _ = link.reply(&stop(false, &why));
+                        bail!("{why}");
+                    }
+                }
+                link.reply(&reply)?
+            }
             Answer::Last(reply, why) => {
                 link.reply(&reply)?;
                 // After a stop the solver sends nothing more (coupling/PROTOCOL.md).

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::math::Real;
 
 /// The protocol version both sides must speak.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 /// The units of every number exchanged.
 pub const UNITS: &str = "SI";
 /// The frame convention, compared verbatim (see `coupling/PROTOCOL.md`, "Frame").
@@ -85,6 +85,10 @@ pub struct Hello {
     pub symmetry: Symmetry,
     /// CFD start time, s.
     pub time: Real,
+    /// The solver's time index at the start: 0 on a fresh start, K on a restart from the
+    /// fields it wrote at step K (`coupling/PROTOCOL.md`, "Restarts").
+    #[serde(default)]
+    pub index: u64,
     /// The mesh's bounding box, m.
     #[serde(default)]
     pub domain_min: Option<[Real; 3]>,
@@ -108,6 +112,10 @@ pub struct Step {
     pub time: Real,
     /// The step that led to it, s.
     pub dt: Real,
+    /// Whether the solver wrote its fields at `time` before sending this step (a restart
+    /// can start there).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub written: bool,
     /// Pressure force on the patches (hydrostatic part included), N.
     pub force_pressure: [Real; 3],
     /// Viscous force, N.
@@ -382,6 +390,7 @@ mod tests {
             index: 3,
             time: 0.1 + 0.2,
             dt: 1.0 / 3.0,
+            written: true,
             force_pressure: [-12.5, 1e-300, 4012.000000000001],
             force_viscous: [-3.0, 0.0, 0.1],
             moment_pressure: [0.0, -7.25, 0.0],
@@ -452,6 +461,7 @@ mod tests {
             patches: vec!["hull".into()],
             symmetry: Symmetry::Y0,
             time: 0.0,
+            index: 0,
             domain_min: None,
             domain_max: None,
             zone_min: None,

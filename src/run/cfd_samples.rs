@@ -36,8 +36,9 @@ use crate::math::{Real, Vector2, Vector3};
 /// A sample is the water's when alpha.water at its point is at least this.
 pub const MIN_WATER_ALPHA: Real = 0.99;
 
-/// The grid nodes the CFD is asked for and each node's sampling state.
-#[derive(Clone, Debug, PartialEq)]
+/// The grid nodes the CFD is asked for and each node's sampling state (saved whole in a
+/// coupled run's checkpoint).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SampleLayout {
     /// The grid in the ship's frame (x from the AP, y from the centreline).
     pub grid: ShipGrid,

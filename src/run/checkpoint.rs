@@ -18,7 +18,7 @@ pub const CHECKPOINT_FORMAT: u32 = 4;
 
 /// What a checkpoint records as its writer: the packice version and the checkpoint format
 /// (a restart needs both the same).
-fn checkpoint_writer() -> String {
+pub(crate) fn checkpoint_writer() -> String {
     format!(
         "{} (checkpoint format {CHECKPOINT_FORMAT})",
         env!("CARGO_PKG_VERSION")
@@ -70,35 +70,49 @@ impl SpeedCheckpoint {
     /// Writes the checkpoint to `path` (through a temporary file, so that an interrupted
     /// write never replaces a good checkpoint).
     pub fn write(&self, path: &std::path::Path) -> Result<()> {
-        let bytes = postcard::to_stdvec(self)
-            .map_err(|e| Error::Setup(format!("encoding the checkpoint: {e}")))?;
-        let tmp = path.with_extension("tmp");
-        std::fs::write(&tmp, bytes).map_err(|e| Error::io("writing", &tmp, e))?;
-        std::fs::rename(&tmp, path).map_err(|e| Error::io("writing", path, e))
+        write_postcard(self, path)
     }
 
     /// Reads a checkpoint written by [`Self::write`].
     pub fn read(path: &std::path::Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
-        postcard::from_bytes(&bytes).map_err(|e| {
-            // A checkpoint of another packice or format: its writer, the first field, says.
-            let writer = postcard::take_from_bytes::<String>(&bytes)
-                .ok()
-                .map(|(w, _)| w)
-                .filter(|w| w.len() < 64 && w.starts_with(|c: char| c.is_ascii_digit()));
-            match writer {
-                Some(w) if w != checkpoint_writer() => Error::Setup(format!(
-                    "`{}` was written by packice {w}, this is {}: it cannot be resumed",
-                    path.display(),
-                    checkpoint_writer()
-                )),
-                _ => Error::Setup(format!(
-                    "`{}` is not a packice checkpoint: {e}",
-                    path.display()
-                )),
-            }
-        })
+        read_postcard(path, &checkpoint_writer())
     }
+}
+
+/// Writes `value` to `path` as postcard, through a temporary file (an interrupted write never
+/// replaces a good file).
+pub(crate) fn write_postcard<T: Serialize>(value: &T, path: &std::path::Path) -> Result<()> {
+    let bytes = postcard::to_stdvec(value)
+        .map_err(|e| Error::Setup(format!("encoding the checkpoint: {e}")))?;
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).map_err(|e| Error::io("writing", &tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io("writing", path, e))
+}
+
+/// Reads a checkpoint whose first field is its writer (`writer` for this packice): one of
+/// another packice or format is refused naming both writers.
+pub(crate) fn read_postcard<T: serde::de::DeserializeOwned>(
+    path: &std::path::Path,
+    writer: &str,
+) -> Result<T> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+    postcard::from_bytes(&bytes).map_err(|e| {
+        // A checkpoint of another packice or format: its writer, the first field, says.
+        let found = postcard::take_from_bytes::<String>(&bytes)
+            .ok()
+            .map(|(w, _)| w)
+            .filter(|w| w.len() < 96 && w.starts_with(|c: char| c.is_ascii_digit()));
+        match found {
+            Some(w) if w != writer => Error::Setup(format!(
+                "`{}` was written by packice {w}, this is {writer}: it cannot be resumed",
+                path.display(),
+            )),
+            _ => Error::Setup(format!(
+                "`{}` is not a packice checkpoint: {e}",
+                path.display()
+            )),
+        }
+    })
 }
 
 impl SpeedRunner {

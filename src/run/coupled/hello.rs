@@ -10,7 +10,8 @@ use crate::scene::{DofMode, DofModes};
 impl CoupledSpeed {
     pub(super) fn welcome(&mut self, version: u32, hello: &Hello) -> Answer {
         let checked = protocol::check_hello(version, hello, &self.cfg.hull_patch)
-            .and_then(|()| half_mesh_dofs(hello.symmetry, &self.dofs));
+            .and_then(|()| half_mesh_dofs(hello.symmetry, &self.dofs))
+            .and_then(|()| fresh_start(hello));
         if let Err(reason) = checked {
             return Answer::Last(refusal(&reason), format!("refused the solver: {reason}"));
         }
@@ -52,6 +53,18 @@ impl CoupledSpeed {
             .with(points),
         )
     }
+}
+
+/// Why a fresh run cannot answer this solver, if it cannot: one restarted from a written
+/// time (its index is not 0) continues a run that only `packice serve --resume` can.
+fn fresh_start(hello: &Hello) -> std::result::Result<(), String> {
+    if hello.index == 0 {
+        return Ok(());
+    }
+    Err(format!(
+        "the solver restarted from step {} (t = {} s): continue its packice run with          `packice serve --resume {}` in the run's output folder (foam_case/Allrun --resume          does both), or start the case afresh",
+        hello.index, hello.time, hello.index
+    ))
 }
 
 /// Why a half mesh cannot serve a ship of these degrees of freedom, if it cannot: its

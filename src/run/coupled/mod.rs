@@ -27,15 +27,18 @@
 //!
 //! The parts: `hello` (the solver's hello checked, the welcome), `step` (one CFD step: the
 //! request checked, steps 1 to 4 above, the hull pose check), `sample_points` (the sample grid
-//! round the hull and where its points are asked for) and `report` (the logs, the report, the
-//! recorded flow); here the speed, its set-up and the dispatch of the requests.
+//! round the hull and where its points are asked for), `report` (the logs, the report, the
+//! recorded flow) and `resume` (the checkpoints at the solver's writes, and a run continued
+//! from one); here the speed, its set-up and the dispatch of the requests.
 
 mod hello;
 mod report;
+mod resume;
 mod sample_points;
 mod step;
 
 pub use report::{CfdSample, CoupledReport, ProbeSample};
+pub use resume::{CFD_CHECKPOINT_FORMAT, CfdCheckpoint, run_digest};
 pub use step::{AddedMassEstimate, HULL_POSE_TOLERANCE_M};
 
 use std::time::Instant;
@@ -98,6 +101,8 @@ pub struct CoupledSpeed {
     zone_room_x: Option<Real>,
     replied_at: Option<Instant>,
     ended: Option<String>,
+    /// Where a resumed run picks up, until the restarted solver's hello.
+    resume_at: Option<resume::ResumePoint>,
 }
 
 /// What to do after a request.
@@ -175,6 +180,7 @@ impl CoupledSpeed {
             zone_room_x: None,
             replied_at: None,
             ended: None,
+            resume_at: None,
             cfg: cfg.clone(),
             runner,
         })
@@ -206,7 +212,10 @@ impl CoupledSpeed {
                 // (A new function object waits for a welcome or a refusal.)
                 Answer::Last(refusal(&why), why)
             }
-            Body::Hello(hello) => self.welcome(request.protocol, hello),
+            Body::Hello(hello) => match self.resume_at.take() {
+                Some(at) => self.welcome_resumed(request.protocol, hello, at),
+                None => self.welcome(request.protocol, hello),
+            },
             Body::Step(step) => self.step(step, request, wait_s, started)?,
             Body::Goodbye { reason, .. } => {
                 let why = format!(
@@ -234,6 +243,11 @@ impl CoupledSpeed {
     /// The step answered last.
     pub fn index(&self) -> u64 {
         self.index
+    }
+
+    /// The CFD time of the step answered last (the hello's before the first), s.
+    pub fn cfd_time(&self) -> Real {
+        self.t_ref_cfd
     }
 }
 

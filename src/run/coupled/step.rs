@@ -293,6 +293,7 @@ mod tests {
             index: 1,
             time: 0.1,
             dt: 0.1,
+            written: false,
             force_pressure: [-5.0, 300.0, 2000.0],
             force_viscous: [-1.0, 2.0, 0.0],
             moment_pressure: [700.0, 40.0, -3.0],
