@@ -30,8 +30,8 @@
 # Defaults: --mesh coarse, --np 2, --into assets/flows/LEVEL, 1.304:3.0 0.997:3.5 0.690:4.2
 # 0.537:3.5. Each level runs in its own copy of foam_case in the work folder
 # (${TMPDIR:-/tmp}/packice-record/LEVEL), never in the repository's (which the tests clean);
-# a speed whose recording is already there is not run again: a stopped script goes on
-# where it was.
+# a speed whose recording is already there is not run again, and one stopped after a write
+# (--write-interval) goes on from its latest write: a stopped script goes on where it was.
 set -euo pipefail
 np=2
 mesh=coarse
@@ -77,6 +77,24 @@ lib=$(pwd -P)/coupling/lib/libpackiceCoupling.so
 # Only foam_case's tracked files: not a mesh or results a test left in the repository's.
 mkdir -p "$work/case"
 git ls-files -z foam_case | xargs -0 tar c | tar x -C "$work/case" --strip-components=1
+# run_case OUT SCENE [HELD]: this speed's coupled run into OUT, going on from the latest
+# write of a run there that stopped (foam_case/Allrun --resume), else afresh (with the held
+# scene HELD kept in OUT as held_scene.toml, to tell later which pose it holds).
+run_case() {
+  local out=$1 scene=$2 held=${3:-} resume=()
+  if compgen -G "$out/checkpoints/U$speed.cfd/*.ckpt" > /dev/null \
+     && grep -qs " out=$out\$" "$work/case/system/runKey"; then
+    echo "   (going on from the latest write of the run stopped in $out)"
+    resume=(--resume)
+  else
+    rm -rf "$out"
+    if [ -n "$held" ]; then mkdir -p "$out" && cp "$held" "$out/held_scene.toml"; fi
+  fi
+  PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
+    --mesh "$mesh" --scene "$scene" \
+    --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600 \
+    --write-interval "${write_interval:-$end}" "${resume[@]}"
+}
 for run in "${runs[@]}"; do
   # packice names its files with the speed to 3 decimals (flow_U0.690.json).
   speed=$(printf '%.3f' "${run%%:*}")
@@ -98,12 +116,8 @@ for run in "${runs[@]}"; do
   [ -z "$pose_from" ] || out=$pose_from/out_U$speed
   if [ ! -f "$out/flow_U$speed.json" ]; then
     [ -z "$pose_from" ] || { echo "error: no free run in $out" >&2; exit 1; }
-    rm -rf "$out"
     echo "== $speed m/s to t = $end s (step $dt s), recorded from $record_after s ($(date -u +%T))"
-    PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
-      --mesh "$mesh" --scene "$scene" \
-      --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600 \
-      --write-interval "${write_interval:-$end}"
+    run_case "$out" "$scene"
   fi
   if [ "$hold" = 1 ]; then
     # The free run's settled pose, held from the start.
@@ -120,18 +134,11 @@ for run in "${runs[@]}"; do
       || { echo "error: quick's [ship] text changed; update $0" >&2; exit 1; }
     scene=$held_scene
     out=$work/held_U$speed
-    # A held run made at another pose or to another end time is made again.
-    if [ -f "$out/flow_U$speed.json" ] && ! cmp -s "$held_scene" "$out/held_scene.toml"; then
-      rm -f "$out/flow_U$speed.json"
-    fi
+    # A held run made, or begun, at another pose or to another end time is made again.
+    cmp -s "$held_scene" "$out/held_scene.toml" || rm -rf "$out"
     if [ ! -f "$out/flow_U$speed.json" ]; then
-      rm -rf "$out"
       echo "== $speed m/s held at heave $heave m, pitch $pitch rad, to t = $end s ($(date -u +%T))"
-      PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
-        --mesh "$mesh" --scene "$scene" \
-        --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600 \
-        --write-interval "${write_interval:-$end}"
-      cp "$held_scene" "$out/held_scene.toml"
+      run_case "$out" "$scene" "$held_scene"
     fi
   fi
   cp "$out/flow_U$speed.json" "$into/"

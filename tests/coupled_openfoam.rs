@@ -9,9 +9,11 @@
 //!    `probes` there;
 //! 2. the same with heave and pitch held, on one rank and on two ranks whose boundary cuts
 //!    the hull, gives the same forces to 3 significant figures;
-//! 3. killing packice mid-run stops the solver, with the message, within the timeout;
-//! 4. killing the solver makes packice stop, with its outputs and a checkpoint;
-//! 5. the flow recorded by run 1, replayed by `packice run`, carries the ship through the
+//! 3. the two-rank run killed mid-run and resumed from its latest write with packice's state
+//!    (`Allrun --resume`) gives the unbroken run's forces;
+//! 4. killing packice mid-run stops the solver, with the message, within the timeout;
+//! 5. killing the solver makes packice stop, with its outputs and a checkpoint;
+//! 6. the flow recorded by run 1, replayed by `packice run`, carries the ship through the
 //!    whole `quick` field.
 //!
 //! Skipped when OpenFOAM is not installed, unless `PACKICE_REQUIRE_OPENFOAM` is set (as
@@ -339,7 +341,8 @@ fn the_coarse_coupled_case() {
         .map(|(np, name, decomposition)| {
             let dir = tmp.join(name);
             let mut c = allrun(&held, &dir, 0.3, np, 30.0);
-            c.args(["--decomposition", decomposition]);
+            // (Fields written every 0.1 s: the unbroken run of section 3.)
+            c.args(["--decomposition", decomposition, "--write-interval", "0.1"]);
             let out = run(c);
             assert!(
                 out.status.success(),
@@ -383,7 +386,77 @@ fn the_coarse_coupled_case() {
         "the mean drag after the ramp: {drag_one} N on 1 rank, {drag_two} N on 2"
     );
 
-    // 3. packice killed mid-run: the solver stops within its timeout, saying why.
+    // 3. A run killed mid-run goes on from its latest write: the two-rank held run again,
+    //    its solver killed after step 25; packice's state at the write of step 20 removed
+    //    (as if the solver had been killed between its write and the step), so that the run
+    //    must set 0.2 s aside and go on from 0.1 s. Its forces are the unbroken run's to 3
+    //    significant figures, as two ranks' are the serial's (section 2): OpenFOAM's restart
+    //    is not bit for bit (measured: 2.7e-4 of the force, 5.6e-3 of the drag, at the first
+    //    step after it, 1e-5 a few steps on; the mean drag after it 1.5e-4), while the hull
+    //    is where the unbroken run had it (packice checks the patches' centroid each step).
+    let resumed = tmp.join("held-resumed");
+    let mut first = allrun(&held, &resumed, 0.3, 2, 30.0);
+    first.args(["--decomposition", "1,1,2", "--write-interval", "0.1"]);
+    let mut child = started_and_stepping(&case, first);
+    wait_for("25 steps", Duration::from_secs(600), || {
+        solver_steps(&case) >= 25
+    });
+    kill_solver_of(&case);
+    assert!(!exit_within(&mut child, Duration::from_secs(120)).success());
+    std::fs::remove_file(resumed.join("checkpoints/U1.304.cfd/20.ckpt")).unwrap();
+    let mut again = allrun(&held, &resumed, 0.3, 2, 30.0);
+    again.args([
+        "--decomposition",
+        "1,1,2",
+        "--write-interval",
+        "0.1",
+        "--resume",
+    ]);
+    let out = run(again);
+    assert!(out.status.success(), "the resumed run failed");
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        said.contains("Resuming from t = 0.1 s (step 10)")
+            && said.contains("(t = 0.2: packice saved no state at step 20, skipped)")
+            && !said.contains("setFields")
+            && !said.contains("decomposePar"),
+        "{said}"
+    );
+    let steps = csv(&resumed.join("cfd_U1.304.csv"));
+    assert_eq!(steps.len(), two.len());
+    let (mut worst, mut drag_unbroken, mut drag_resumed, mut after): (f64, f64, f64, usize) =
+        (0.0, 0.0, 0.0, 0);
+    for (a, b) in two.iter().zip(&steps) {
+        assert!(
+            (a["t_s"] - b["t_s"]).abs() < 1e-9,
+            "{} {}",
+            a["t_s"],
+            b["t_s"]
+        );
+        let (fa, fb) = (force(a), force(b));
+        let diff = (0..3).map(|d| (fa[d] - fb[d]).powi(2)).sum::<f64>().sqrt();
+        let size = fa.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if a["t_s"] < 0.1 + 1e-9 {
+            // Up to the restart: the first run's answers.
+            assert_eq!(fa, fb, "t = {}", a["t_s"]);
+            continue;
+        }
+        worst = worst.max(diff / size);
+        drag_unbroken += fa[0];
+        drag_resumed += fb[0];
+        after += 1;
+    }
+    let drag_diff = (drag_unbroken - drag_resumed).abs() / drag_unbroken.abs();
+    eprintln!(
+        "resumed against unbroken: the force differs by at most {worst:.1e} of itself, the \
+         mean drag after the restart by {drag_diff:.1e}"
+    );
+    assert!(
+        after >= 20 && worst <= 5e-4 && drag_diff <= 5e-4,
+        "{after} steps after the restart: the force {worst:.2e}, the mean drag {drag_diff:.2e}"
+    );
+
+    // 4. packice killed mid-run: the solver stops within its timeout, saying why.
     let timeout_s = 10.0;
     let killed = tmp.as_path().join("killed-packice");
     let mut child = started_and_stepping(&case, allrun(&scene, &killed, 5.0, 1, timeout_s));
@@ -406,7 +479,7 @@ fn the_coarse_coupled_case() {
         killed_at.elapsed()
     );
 
-    // 4. The solver killed mid-run: packice stops within its timeout with its outputs and
+    // 5. The solver killed mid-run: packice stops within its timeout with its outputs and
     //    a checkpoint.
     let short = coupled_scene(tmp.as_path(), 5.0);
     let killed = tmp.as_path().join("killed-solver");
@@ -426,7 +499,7 @@ fn the_coarse_coupled_case() {
     assert!(killed.join("summary.json").is_file());
     assert!(killed.join("timeseries_U1.304.csv").is_file());
 
-    // 5. The recorded flow carries the ship through the whole quick field.
+    // 6. The recorded flow carries the ship through the whole quick field.
     let quick = packice::scene::load("quick").unwrap().source;
     let recorded = tmp.as_path().join("recorded.toml");
     std::fs::write(

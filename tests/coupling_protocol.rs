@@ -390,13 +390,18 @@ fn refused_hello(edit: impl FnOnce(&mut Hello), protocol: u32) -> (String, Strin
 
 #[test]
 fn a_hello_of_another_version_or_other_units_is_refused_with_the_reason() {
-    let (reason, stderr) = refused_hello(|_| {}, 1);
+    let version = packice::coupling::protocol::PROTOCOL_VERSION;
+    let (reason, stderr) = refused_hello(|_| {}, version - 1);
     assert!(
-        reason.contains("protocol version 1") && reason.contains("speaks 2"),
+        reason.contains(&format!("protocol version {}", version - 1))
+            && reason.contains(&format!("speaks {version}")),
         "{reason}"
     );
-    assert!(stderr.contains("protocol version 1"), "{stderr}");
-    let (reason, stderr) = refused_hello(|h| h.units = "mm".into(), 2);
+    assert!(
+        stderr.contains(&format!("protocol version {}", version - 1)),
+        "{stderr}"
+    );
+    let (reason, stderr) = refused_hello(|h| h.units = "mm".into(), version);
     assert!(reason.contains("units `mm`"), "{reason}");
     assert!(stderr.contains("units `mm`"), "{stderr}");
 }

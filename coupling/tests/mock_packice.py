@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""A mock packice: the OpenFOAM side's own test peer (coupling/PROTOCOL.md, version 2).
+"""A mock packice: the OpenFOAM side's own test peer (coupling/PROTOCOL.md, version 3).
 
 Binds a ZeroMQ REP socket, answers hello / step / goodbye with a prescribed motion
 (constant velocity, optionally a constant angular rate), asks for a few points (or for

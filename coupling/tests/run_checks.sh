@@ -156,10 +156,10 @@ fi
 # --- refuse: fatal with the reason ----------------------------------------------------------
 if want refuse; then
     newcase refuse --steps 5 --timeout 5 || exit 1
-    startmock "$work/refuse.mock.log" --refuse "mock refuses: protocol version 2 asked"
+    startmock "$work/refuse.mock.log" --refuse "mock refuses: protocol version 3 asked"
     solve "$c" 1 "$work/refuse.log"
     stopmock
-    if [ "$SOLVE_RC" -ne 0 ] && grep -q 'packice refused the coupling: mock refuses: protocol version 2 asked' "$work/refuse.log" \
+    if [ "$SOLVE_RC" -ne 0 ] && grep -q 'packice refused the coupling: mock refuses: protocol version 3 asked' "$work/refuse.log" \
         && ! grep -q '^Time = ' "$work/refuse.log"; then
         ok "refuse: the solver stops before its first step, rc $SOLVE_RC, reason printed"
     else
