@@ -9,6 +9,7 @@
 #
 #   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
 #                           [--hold | --pose-from DIR] [--write-interval W]
+#                           [--side-damping on|off]
 #                           [SPEED:END_TIME[:DT] ...]
 #
 # --hold: record without the start's heave transient (docs/coupled.md). After each speed's
@@ -22,6 +23,10 @@
 # --write-interval W: the solver writes its fields every W s of CFD time (default: at the
 # end only), and packice saves its state at each write, so that a run stopped by a crash or
 # the end of a session can go on from its latest write (foam_case/Allrun --resume).
+#
+# --side-damping on: the case damps the tank's transverse sloshing in the last metre before its
+# side wall (foam_case/README.md); such runs have their own work folder (LEVEL-side-damped)
+# and --into defaults to assets/flows/LEVEL[-held]-side-damped.
 #
 # S is the sample grid's spacing in m (the scene's [flow] sample_spacing_m; default 0.1 on
 # coarse, 0.05 on refined and medium, whose cells beside the hull are 1.25-2.5 cm).
@@ -40,6 +45,7 @@ into=
 hold=0
 pose_from=
 write_interval=
+side_damping=off
 runs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -50,6 +56,7 @@ while [ $# -gt 0 ]; do
     --hold) hold=1; shift ;;
     --pose-from) hold=1; pose_from=$(realpath "$2"); shift 2 ;;
     --write-interval) write_interval=$2; shift 2 ;;
+    --side-damping) side_damping=$2; shift 2 ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
@@ -61,15 +68,20 @@ done
 cd "$(dirname "$0")/.."
 case "$mesh" in coarse|refined|medium) ;;
   *) echo "error: --mesh must be coarse, refined or medium, not '$mesh'" >&2; exit 1 ;; esac
+case "$side_damping" in on|off) ;;
+  *) echo "error: --side-damping must be on or off, not '$side_damping'" >&2; exit 1 ;; esac
 suffix=
 [ "$hold" = 0 ] || suffix=-held
+damped=
+[ "$side_damping" = off ] || damped=-side-damped
+suffix=$suffix$damped
 into=${into:-assets/flows/$mesh$suffix}
 if [ -z "$spacing" ]; then
   [ "$mesh" = coarse ] && spacing=0.1 || spacing=0.05
 fi
 packice=${PACKICE:-target/release/packice}
 [ -x "$packice" ] || { echo "error: $packice not built (cargo build --release)" >&2; exit 1; }
-work=${TMPDIR:-/tmp}/packice-record/$mesh
+work=${TMPDIR:-/tmp}/packice-record/$mesh$damped
 mkdir -p "$work" "$into"
 # The case copy keeps its mesh between speeds (Allrun remeshes only when its inputs change).
 bash coupling/Allwmake >/dev/null || { echo "error: coupling/Allwmake failed" >&2; exit 1; }
@@ -93,7 +105,7 @@ run_case() {
   PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
     --mesh "$mesh" --scene "$scene" \
     --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600 \
-    --write-interval "${write_interval:-$end}" "${resume[@]}"
+    --write-interval "${write_interval:-$end}" --side-damping "$side_damping" "${resume[@]}"
 }
 for run in "${runs[@]}"; do
   # packice names its files with the speed to 3 decimals (flow_U0.690.json).
