@@ -222,7 +222,8 @@ fn read_cfd_checkpoint(dir: &Path, k: u64, out: &Path) -> Result<CfdCheckpoint> 
     if !path.exists() {
         let have = saved_steps(dir);
         bail!(
-            "--resume {k}: `{}` has no checkpoint of CFD step {k} ({}); a checkpoint is saved              at each step the solver writes its fields",
+            "--resume {k}: `{}` has no checkpoint of CFD step {k} ({}); a checkpoint is saved \
+             at each step the solver writes its fields",
             out.display(),
             if have.is_empty() {
                 "it has none".to_owned()

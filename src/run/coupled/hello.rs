@@ -62,7 +62,9 @@ fn fresh_start(hello: &Hello) -> std::result::Result<(), String> {
         return Ok(());
     }
     Err(format!(
-        "the solver restarted from step {} (t = {} s): continue its packice run with          `packice serve --resume {}` in the run's output folder (foam_case/Allrun --resume          does both), or start the case afresh",
+        "the solver restarted from step {} (t = {} s): continue its packice run with \
+         `packice serve --resume {}` in the run's output folder (foam_case/Allrun --resume \
+         does both), or start the case afresh",
         hello.index, hello.time, hello.index
     ))
 }
