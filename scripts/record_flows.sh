@@ -89,18 +89,33 @@ lib=$(pwd -P)/coupling/lib/libpackiceCoupling.so
 # Only foam_case's tracked files: not a mesh or results a test left in the repository's.
 mkdir -p "$work/case"
 git ls-files -z foam_case | xargs -0 tar c | tar x -C "$work/case" --strip-components=1
-# run_case OUT SCENE [HELD]: this speed's coupled run into OUT, going on from the latest
-# write of a run there that stopped (foam_case/Allrun --resume), else afresh (with the held
-# scene HELD kept in OUT as held_scene.toml, to tell later which pose it holds).
+# recorded OUT: whether OUT holds a run that ended cleanly (packice writes its files, the
+# recording included, when it fails too).
+recorded() {
+  [ -f "$1/flow_U$speed.json" ] && python3 - "$1/summary.json" <<'PY'
+import json, sys
+try:
+    ended = json.load(open(sys.argv[1]))["speeds"][0]["coupled"]["ended"]
+except (OSError, ValueError, KeyError, IndexError, TypeError):
+    sys.exit(1)
+sys.exit(1 if ended is None or str(ended).startswith("failed") else 0)
+PY
+}
+# run_case OUT SCENE [HELD]: this speed's coupled run of SCENE into OUT, going on from the
+# latest write of a run of the same scene that stopped there (foam_case/Allrun --resume),
+# else afresh (with SCENE kept in OUT as scene_given.toml, to tell later what it ran, and the
+# held scene HELD as held_scene.toml, which pose it holds).
 run_case() {
   local out=$1 scene=$2 held=${3:-} resume=()
   if compgen -G "$out/checkpoints/U$speed.cfd/*.ckpt" > /dev/null \
-     && grep -qs " out=$out\$" "$work/case/system/runKey"; then
+     && cmp -s "$scene" "$out/scene_given.toml" \
+     && [ "$(sed -n 's/.* out=//p' "$work/case/system/runKey" 2>/dev/null)" = "$out" ]; then
     echo "   (going on from the latest write of the run stopped in $out)"
     resume=(--resume)
   else
     rm -rf "$out"
-    if [ -n "$held" ]; then mkdir -p "$out" && cp "$held" "$out/held_scene.toml"; fi
+    mkdir -p "$out" && cp "$scene" "$out/scene_given.toml"
+    [ -z "$held" ] || cp "$held" "$out/held_scene.toml"
   fi
   PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
     --mesh "$mesh" --scene "$scene" \
@@ -126,7 +141,7 @@ for run in "${runs[@]}"; do
     || { echo "error: quick's scene text changed; update $0" >&2; exit 1; }
   out=$work/out_U$speed
   [ -z "$pose_from" ] || out=$pose_from/out_U$speed
-  if [ ! -f "$out/flow_U$speed.json" ]; then
+  if ! recorded "$out"; then
     [ -z "$pose_from" ] || { echo "error: no free run in $out" >&2; exit 1; }
     echo "== $speed m/s to t = $end s (step $dt s), recorded from $record_after s ($(date -u +%T))"
     run_case "$out" "$scene"
@@ -148,7 +163,7 @@ for run in "${runs[@]}"; do
     out=$work/held_U$speed
     # A held run made, or begun, at another pose or to another end time is made again.
     cmp -s "$held_scene" "$out/held_scene.toml" || rm -rf "$out"
-    if [ ! -f "$out/flow_U$speed.json" ]; then
+    if ! recorded "$out"; then
       echo "== $speed m/s held at heave $heave m, pitch $pitch rad, to t = $end s ($(date -u +%T))"
       run_case "$out" "$scene" "$held_scene"
     fi

@@ -859,8 +859,18 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
         );
     }
 
-    // A resume that does not fit is refused, naming why: a step with no checkpoint (the
-    // resumed run saved steps 30 and 40), a solver restarted at another step.
+    // A resume that does not fit is refused, naming why, and leaves the run folder as it was:
+    // a step with no checkpoint (the resumed run saved steps 30 and 40), another run's
+    // checkpoint (another duration), a solver restarted at another step.
+    let folder_files = |dir: &Path| {
+        let mut files: Vec<(String, Vec<u8>)> = walk(dir)
+            .into_iter()
+            .map(|p| (p.display().to_string(), std::fs::read(&p).unwrap()))
+            .collect();
+        files.sort();
+        files
+    };
+    let before = folder_files(&out_b);
     let out = common::packice()
         .arg("serve")
         .arg(&scene_b)
@@ -873,6 +883,23 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
         e.contains("no checkpoint of CFD step 25") && e.contains("it has steps 30, 40"),
         "{e}"
     );
+    let out = common::packice()
+        .arg("serve")
+        .arg(&scene_b)
+        .args([
+            "--speed",
+            "0.8",
+            "--resume",
+            "30",
+            "--duration",
+            "2.0",
+            "--out",
+        ])
+        .arg(&out_b)
+        .output()
+        .unwrap();
+    let e = common::stderr_of_failure(&out);
+    assert!(e.contains("30.ckpt") && e.contains("of another run"), "{e}");
     let endpoint = common::free_endpoint();
     let child = serve_args(b.path(), &scene_b, &endpoint, &["--resume", "30"]);
     let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
@@ -890,7 +917,26 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
         ),
         other => panic!("expected a refusal, got {other:?}"),
     }
-    common::stderr_of_failure(&finish(child, Duration::from_secs(60)));
+    let e = common::stderr_of_failure(&finish(child, Duration::from_secs(60)));
+    assert!(e.contains("nothing was answered after step 30"), "{e}");
+    assert!(
+        folder_files(&out_b) == before,
+        "a refused resume changed the run folder"
+    );
+}
+
+/// The files under `dir`, recursively.
+fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(walk(&path));
+        } else {
+            files.push(path);
+        }
+    }
+    files
 }
 
 #[test]

@@ -131,31 +131,39 @@ pub fn run(args: Args) -> Result<()> {
     let cfd_checkpoints = out.join("checkpoints").join(format!("{tag}.cfd"));
     let digest = run_digest(s, speed, duration);
     let resumed = match args.resume {
-        Some(k) => Some(read_cfd_checkpoint(&cfd_checkpoints, k, &out)?),
+        // (Checked before anything is written: a resume that does not fit leaves the run
+        // folder as it was.)
+        Some(k) => Some(read_cfd_checkpoint(&cfd_checkpoints, k, &out, &digest)?),
         None => {
             fresh_run_folder(&out)?;
             None
         }
     };
-    RunManifest {
-        packice_version: env!("CARGO_PKG_VERSION").to_owned(),
-        scene_arg: args.scene.scene.clone(),
-        scene_source: loaded.source.clone(),
-        set: args.scene.set.clone(),
-        speeds: vec![speed],
-        duration_s: duration,
-        seed: args.seed.seed,
+    // A resumed run keeps the first run's record of what it ran (the same, but for the
+    // endpoint and timeout).
+    if resumed.is_none() {
+        RunManifest {
+            packice_version: env!("CARGO_PKG_VERSION").to_owned(),
+            scene_arg: args.scene.scene.clone(),
+            scene_source: loaded.source.clone(),
+            set: args.scene.set.clone(),
+            speeds: vec![speed],
+            duration_s: duration,
+            seed: args.seed.seed,
+        }
+        .write(&out)?;
     }
-    .write(&out)?;
     on_ctrl_c(&STOP, "writing the outputs and a checkpoint")?;
     let (hull, field, open) = scene_parts(&loaded, &[speed])?;
-    write_resolved_scene(
-        &out.join(scene::RESOLVED_SCENE_FILE),
-        &loaded,
-        &hull,
-        &[speed],
-        duration,
-    )?;
+    if resumed.is_none() {
+        write_resolved_scene(
+            &out.join(scene::RESOLVED_SCENE_FILE),
+            &loaded,
+            &hull,
+            &[speed],
+            duration,
+        )?;
+    }
     let prepared = Prepared::new(s, &hull, &field)?;
     let shared = Shared {
         scene: s,
@@ -193,6 +201,15 @@ pub fn run(args: Args) -> Result<()> {
         digest: &digest,
     };
     let result = serve(&link, &mut coupled, &shared, &tag, &cfd, &mut frames);
+    if let (Err(e), Some(k)) = (&result, args.resume)
+        && coupled.index() == k
+    {
+        // Nothing answered since the resume: the folder keeps the run as it stopped.
+        bail!(
+            "{e:#}; nothing was answered after step {k}, so `{}` is as it was",
+            out.display()
+        );
+    }
     if result.is_err() {
         // A checkpoint of the state the failure found, beside the outputs.
         let mut checkpoint = coupled.runner.checkpoint();
@@ -216,8 +233,9 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-/// The checkpoint of step `k` in `dir`, or why there is none (the steps there are).
-fn read_cfd_checkpoint(dir: &Path, k: u64, out: &Path) -> Result<CfdCheckpoint> {
+/// The checkpoint of step `k` in `dir` of the run `digest` ([`run_digest`]), or why there is
+/// none (the steps there are) or it is another run's.
+fn read_cfd_checkpoint(dir: &Path, k: u64, out: &Path, digest: &str) -> Result<CfdCheckpoint> {
     let path = dir.join(format!("{k}.ckpt"));
     if !path.exists() {
         let have = saved_steps(dir);
@@ -238,7 +256,15 @@ fn read_cfd_checkpoint(dir: &Path, k: u64, out: &Path) -> Result<CfdCheckpoint> 
             }
         );
     }
-    Ok(CfdCheckpoint::read(&path)?)
+    let checkpoint = CfdCheckpoint::read(&path)?;
+    if checkpoint.run_digest != digest {
+        bail!(
+            "--resume {k}: `{}` is of another run (its scene, speed or duration differ from \
+             these): resume with the first run's",
+            path.display()
+        );
+    }
+    Ok(checkpoint)
 }
 
 /// The steps of the checkpoints in `dir`, in order.
@@ -266,8 +292,9 @@ struct CfdCheckpoints<'a> {
 const CFD_CHECKPOINTS_KEPT: usize = 2;
 
 impl CfdCheckpoints<'_> {
-    /// Saves the state after the reply `reply` to the step just answered, and removes all but
-    /// the newest [`CFD_CHECKPOINTS_KEPT`].
+    /// Saves the state after the reply `reply` to the step just answered, and removes those
+    /// of later steps (of the history a resume replaced) and all but the newest
+    /// [`CFD_CHECKPOINTS_KEPT`].
     fn save(&self, coupled: &CoupledSpeed, reply: &Message, frames: &FrameLog) -> Result<()> {
         let Some(checkpoint) = coupled.cfd_checkpoint(reply, frames, self.digest) else {
             return Ok(());
@@ -276,8 +303,12 @@ impl CfdCheckpoints<'_> {
             .with_context(|| format!("creating `{}`", self.dir.display()))?;
         let k = checkpoint.index();
         checkpoint.write(&self.dir.join(format!("{k}.ckpt")))?;
-        let steps = saved_steps(self.dir);
-        for old in &steps[..steps.len().saturating_sub(CFD_CHECKPOINTS_KEPT)] {
+        let (earlier, later): (Vec<u64>, Vec<u64>) =
+            saved_steps(self.dir).into_iter().partition(|&s| s <= k);
+        let stale = later
+            .iter()
+            .chain(&earlier[..earlier.len().saturating_sub(CFD_CHECKPOINTS_KEPT)]);
+        for old in stale {
             let path = self.dir.join(format!("{old}.ckpt"));
             std::fs::remove_file(&path)
                 .with_context(|| format!("removing `{}`", path.display()))?;
@@ -304,7 +335,8 @@ fn serve(
     }
     let frame_every = s.output.frame_interval_s.get();
     let checkpoint_path = shared.out.join("checkpoints").join(format!("{tag}.ckpt"));
-    let mut next_checkpoint_s = shared.checkpoint_every_s;
+    // (From the resumed time on, after a resume.)
+    let mut next_checkpoint_s = coupled.runner.sim.time + shared.checkpoint_every_s;
     loop {
         let runner = &coupled.runner;
         if pictures && runner.sim.time + 0.5 * runner.sim.dt >= frames.next_s {

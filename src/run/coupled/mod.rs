@@ -216,6 +216,13 @@ impl CoupledSpeed {
                 Some(at) => self.welcome_resumed(request.protocol, hello, at),
                 None => self.welcome(request.protocol, hello),
             },
+            Body::Step(step) if self.resume_at.is_some() => {
+                let why = format!(
+                    "step {} before the hello of the solver restarted after step {}",
+                    step.index, self.index
+                );
+                Answer::Last(stop(false, &why), why)
+            }
             Body::Step(step) => self.step(step, request, wait_s, started)?,
             Body::Goodbye { reason, .. } => {
                 let why = format!(
