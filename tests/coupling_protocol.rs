@@ -49,11 +49,17 @@ fn serve(dir: &Path, endpoint: &str, timeout_s: f64) -> Child {
 }
 
 fn serve_scene(dir: &Path, scene: &Path, endpoint: &str, timeout_s: f64) -> Child {
+    serve_args(dir, scene, endpoint, timeout_s, &[])
+}
+
+/// `packice serve` of `scene` into `dir/out` with the arguments `extra` too.
+fn serve_args(dir: &Path, scene: &Path, endpoint: &str, timeout_s: f64, extra: &[&str]) -> Child {
     common::packice()
         .arg("serve")
         .arg(scene)
         .args(["--speed", &SPEED.to_string(), "--endpoint", endpoint])
         .args(["--timeout", &timeout_s.to_string()])
+        .args(extra)
         .arg("--out")
         .arg(dir.join("out"))
         .stdout(Stdio::piped())
@@ -759,21 +765,6 @@ fn without_columns(path: &Path, blank: &[&str]) -> String {
         .join("\n")
 }
 
-fn serve_args(dir: &Path, scene: &Path, endpoint: &str, extra: &[&str]) -> Child {
-    common::packice()
-        .arg("serve")
-        .arg(scene)
-        .args(["--speed", &SPEED.to_string(), "--endpoint", endpoint])
-        .args(["--timeout", "20"])
-        .args(extra)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
-
 #[test]
 fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
@@ -788,7 +779,7 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
 
     // A: 40 steps unbroken.
     let endpoint = common::free_endpoint();
-    let child = serve_args(a.path(), &scene_a, &endpoint, &[]);
+    let child = serve_args(a.path(), &scene_a, &endpoint, 20.0, &[]);
     let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
     let first = start(&peer);
     let (replies_a, (_, _, t_end)) = drive(&peer, &mock, 1..=40, first);
@@ -801,7 +792,7 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
 
     // B: the same to step 25, then killed; the newest two written steps are saved.
     let endpoint = common::free_endpoint();
-    let mut child = serve_args(b.path(), &scene_b, &endpoint, &[]);
+    let mut child = serve_args(b.path(), &scene_b, &endpoint, 20.0, &[]);
     let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
     let first = start(&peer);
     let (replies_b, (_, _, _)) = drive(&peer, &mock, 1..=25, first.clone());
@@ -820,16 +811,7 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
     // Resumed after step 20: the restarted solver's hello at step 20's time is welcomed with
     // the reply to step 20, and every later reply is A's, bit for bit.
     let t20 = (1..=20).fold(0.0, |t, k| t + FloatingMock::dt(k));
-    let endpoint = common::free_endpoint();
-    let child = serve_args(b.path(), &scene_b, &endpoint, &["--resume", "20"]);
-    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
-    let welcome = peer
-        .ask(&Message::new(Body::Hello(Hello {
-            index: 20,
-            time: t20,
-            ..hello()
-        })))
-        .unwrap();
+    let (child, peer, welcome) = resumed_hello(b.path(), &scene_b, 20, (20, t20));
     let reply_20 = Message::decode(&replies_a[19]).unwrap();
     let (motion, points) = motion_and_points(&welcome);
     assert_eq!((motion, points.clone()), motion_and_points(&reply_20));
@@ -900,16 +882,7 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
         .unwrap();
     let e = common::stderr_of_failure(&out);
     assert!(e.contains("30.ckpt") && e.contains("of another run"), "{e}");
-    let endpoint = common::free_endpoint();
-    let child = serve_args(b.path(), &scene_b, &endpoint, &["--resume", "30"]);
-    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
-    let refused = peer
-        .ask(&Message::new(Body::Hello(Hello {
-            index: 29,
-            time: t20,
-            ..hello()
-        })))
-        .unwrap();
+    let (child, _peer, refused) = resumed_hello(b.path(), &scene_b, 30, (29, t20));
     match refused.body {
         Body::Refuse { reason } => assert!(
             reason.contains("starts at step 29") && reason.contains("resumes after step 30"),
@@ -923,6 +896,27 @@ fn a_run_resumed_from_a_written_step_answers_and_records_as_the_unbroken_run() {
         folder_files(&out_b) == before,
         "a refused resume changed the run folder"
     );
+}
+
+/// `packice serve --resume k` in `dir`, asked by a solver restarted at step `index` and
+/// time `t`: the child, the peer and the answer.
+fn resumed_hello(
+    dir: &Path,
+    scene: &Path,
+    k: u64,
+    (index, time): (u64, f64),
+) -> (Child, CfdRequester, Message) {
+    let endpoint = common::free_endpoint();
+    let child = serve_args(dir, scene, &endpoint, 20.0, &["--resume", &k.to_string()]);
+    let peer = CfdRequester::connect(&endpoint, Duration::from_secs(60)).unwrap();
+    let answer = peer
+        .ask(&Message::new(Body::Hello(Hello {
+            index,
+            time,
+            ..hello()
+        })))
+        .unwrap();
+    (child, peer, answer)
 }
 
 /// The files under `dir`, recursively.

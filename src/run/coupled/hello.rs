@@ -4,7 +4,9 @@
 
 use super::sample_points::sample_layout;
 use super::{Answer, CoupledSpeed, refusal};
-use crate::coupling::protocol::{self, Body, Hello, Message, SurfaceProbe, Symmetry};
+use crate::coupling::protocol::{
+    self, Body, Hello, HullMotion, Message, NamedArray, SurfaceProbe, Symmetry,
+};
 use crate::scene::{DofMode, DofModes};
 
 impl CoupledSpeed {
@@ -35,23 +37,27 @@ impl CoupledSpeed {
         let motion = self
             .frame
             .motion(body, &self.runner.progress.ship, hello.time);
-        let range = self.cfg.surface_range_m.get();
         let points = self.next_points(0.0);
         self.last_motion = Some(motion);
-        Answer::Continue(
-            Message::new(Body::Welcome {
-                units: protocol::UNITS.into(),
-                frame: protocol::FRAME.into(),
-                scene: self.scene_name.clone(),
-                surface: SurfaceProbe {
-                    z_min: -range,
-                    z_max: range,
-                    n: self.cfg.surface_probes,
-                },
-                motion,
-            })
-            .with(points),
-        )
+        Answer::Continue(self.welcome_message(motion, points))
+    }
+
+    /// The welcome with the first `motion` and `points`: the conventions, the scene and
+    /// where to look for the surface.
+    pub(super) fn welcome_message(&self, motion: HullMotion, points: NamedArray) -> Message {
+        let range = self.cfg.surface_range_m.get();
+        Message::new(Body::Welcome {
+            units: protocol::UNITS.into(),
+            frame: protocol::FRAME.into(),
+            scene: self.scene_name.clone(),
+            surface: SurfaceProbe {
+                z_min: -range,
+                z_max: range,
+                n: self.cfg.surface_probes,
+            },
+            motion,
+        })
+        .with(points)
     }
 }
 

@@ -15,9 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::report::{CfdSample, ProbeSample};
 use super::{Answer, CoupledSpeed, refusal};
-use crate::coupling::protocol::{
-    self, Body, Hello, HullMotion, Message, NamedArray, SurfaceProbe, Symmetry,
-};
+use crate::coupling::protocol::{self, Body, Hello, HullMotion, Message, NamedArray, Symmetry};
 use crate::digest::Fnv1a;
 use crate::fluid::sampled::FlowRecorder;
 use crate::math::{Real, Vector2, Vector3};
@@ -232,21 +230,7 @@ impl CoupledSpeed {
         }
         self.welcomed = true;
         self.solver = (hello.solver.clone(), hello.ranks);
-        let range = self.cfg.surface_range_m.get();
-        Answer::Continue(
-            Message::new(Body::Welcome {
-                units: protocol::UNITS.into(),
-                frame: protocol::FRAME.into(),
-                scene: self.scene_name.clone(),
-                surface: SurfaceProbe {
-                    z_min: -range,
-                    z_max: range,
-                    n: self.cfg.surface_probes,
-                },
-                motion: at.motion,
-            })
-            .with(NamedArray::vectors("points", &at.points)),
-        )
+        Answer::Continue(self.welcome_message(at.motion, NamedArray::vectors("points", &at.points)))
     }
 }
 
