@@ -481,9 +481,9 @@ fn the_coarse_coupled_case() {
 
     // 5. The solver killed mid-run: packice stops within its timeout with its outputs and
     //    a checkpoint.
-    // (15 s: three times a loaded machine's serial step, so that packice times out on the
-    // killed solver, not on a slow step before it.)
-    let short = coupled_scene(tmp.as_path(), 15.0);
+    // (5 s: under the 10 s Allrun gives packice to notice a failed solver before it sends
+    // Ctrl-C, so that packice's own timeout is what stops it.)
+    let short = coupled_scene(tmp.as_path(), 5.0);
     let killed = tmp.as_path().join("killed-solver");
     let mut child = started_and_stepping(&case, allrun(&short, &killed, 5.0, 1, 30.0));
     kill_solver_of(&case);
@@ -494,7 +494,7 @@ fn the_coarse_coupled_case() {
     );
     let packice_log = log(&case, "log.packice");
     assert!(
-        packice_log.contains("no message from OpenFOAM") && packice_log.contains("within 15 s"),
+        packice_log.contains("no message from OpenFOAM") && packice_log.contains("within 5 s"),
         "packice's log does not say why it stopped:\n{packice_log}"
     );
     assert!(killed.join("checkpoints/U1.304.ckpt").is_file());
