@@ -14,7 +14,7 @@ use anyhow::{Context, Result, bail};
 
 use packice::math::Real;
 use packice::run::prepared::Prepared;
-use packice::run::recordings::recordings_fingerprint;
+use packice::run::recordings::{legacy_recordings_fingerprint, recordings_fingerprint};
 use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, StudyRun};
@@ -174,14 +174,16 @@ pub fn run(args: Args) -> Result<()> {
             .map_err(anyhow::Error::msg)?;
         let mut loaded = scene::parse(&text, base.origin.clone())
             .with_context(|| format!("the scene with {} = {value}", knob.key()))?;
-        let text = with_flow_fingerprint(text, &loaded.scene.flow)
+        let (text, legacy_text) = with_flow_fingerprint(text, &loaded.scene.flow, speed)
             .with_context(|| format!("the scene with {} = {value}", knob.key()))?;
         loaded.source = text.clone();
         let name = study::file_name_part(value);
         for &seed in &args.seeds {
             let index = runs.len() + jobs.len();
             let path = results_dir.join(format!("{}={name}_seed{seed}.json", knob.name()));
-            match saved(&path, &text, speed, duration) {
+            let found = saved(&path, &text, speed, duration)
+                .or_else(|| saved(&path, &legacy_text, speed, duration));
+            match found {
                 Some(r) if args.any_build || same_build(&r.build) => runs.push(r),
                 found => {
                     other_builds += usize::from(found.is_some());
@@ -370,17 +372,26 @@ fn time_left(made: &[Result<StudyRun>], wall_s: Real, left: usize, lanes: usize)
     }
 }
 
-/// The scene text with, for a recorded flow, a last comment line holding its recordings'
-/// fingerprint: the text is the key of a saved run, and the recordings at a path may change.
-fn with_flow_fingerprint(mut text: String, flow: &Flow) -> Result<String> {
-    if let Flow::Recorded { path, .. } = flow {
-        let print = recordings_fingerprint(path.as_deref())?;
+/// The scene text with, for a recorded flow, a last comment line holding the fingerprint of
+/// the recording a run at `speed` replays: the text is the key of a saved run, and the
+/// recordings at a path may change. Second, the text with the fingerprint of every recording
+/// at the path, the key of runs saved before the key covered one speed's only.
+fn with_flow_fingerprint(text: String, flow: &Flow, speed: Real) -> Result<(String, String)> {
+    let Flow::Recorded { path, .. } = flow else {
+        return Ok((text.clone(), text));
+    };
+    let keyed = |print: String| {
+        let mut text = text.clone();
         if !text.ends_with('\n') {
             text.push('\n');
         }
         text.push_str(&format!("# packice study: recordings {print}\n"));
-    }
-    Ok(text)
+        text
+    };
+    Ok((
+        keyed(recordings_fingerprint(path.as_deref(), speed)?),
+        keyed(legacy_recordings_fingerprint(path.as_deref())?),
+    ))
 }
 
 /// A saved run for this scene text, speed and duration, if there is one.

@@ -30,27 +30,63 @@ pub fn load_recordings(path: Option<&std::path::Path>) -> Result<Vec<Recording>>
     }
 }
 
-/// A fingerprint of the recordings [`load_recordings`] reads for `path` (FNV-1a over their
-/// names and bytes, as 16 hex digits): a saved result made with other recordings at the
-/// same path is not taken for this one's.
-pub fn recordings_fingerprint(path: Option<&std::path::Path>) -> Result<String> {
-    let mut hash = Fnv1a::default();
-    match path {
-        Some(path) => {
-            for file in recording_files(path)? {
-                let bytes = std::fs::read(&file).map_err(|e| Error::io("reading", &file, e))?;
-                hash.write(file.file_name().map_or(&[][..], |n| n.as_encoded_bytes()));
-                hash.write(&bytes);
-            }
-        }
-        None => {
-            for (file, text) in shipped_texts() {
-                hash.write(file.as_bytes());
-                hash.write(text.as_bytes());
-            }
+/// A fingerprint of the recording [`load_recordings`] gives a run at `speed` (m/s) for `path`
+/// (FNV-1a over its file name and bytes, as 16 hex digits): a saved result made with another
+/// recording at the same path is not taken for this one's, and recordings of other speeds
+/// added to a folder leave it alone. With no recording at `speed` it covers them all.
+pub fn recordings_fingerprint(path: Option<&std::path::Path>, speed: Real) -> Result<String> {
+    let sources = recording_sources(path)?;
+    let mut at_speed = Fnv1a::default();
+    let mut found = false;
+    for (name, bytes) in &sources {
+        let recording = match path {
+            Some(_) => Recording::read(std::path::Path::new(name))?,
+            None => Recording::parse(&String::from_utf8_lossy(bytes), name)?,
+        };
+        if recording_at(std::slice::from_ref(&recording), speed).is_some() {
+            at_speed.write(file_name(name).as_bytes());
+            at_speed.write(bytes);
+            found = true;
         }
     }
+    if found {
+        Ok(at_speed.hex())
+    } else {
+        legacy_recordings_fingerprint(path)
+    }
+}
+
+/// The fingerprint of every recording [`load_recordings`] reads for `path`, the key of the
+/// runs that studies saved before [`recordings_fingerprint`] covered one speed's only.
+pub fn legacy_recordings_fingerprint(path: Option<&std::path::Path>) -> Result<String> {
+    let mut hash = Fnv1a::default();
+    for (name, bytes) in recording_sources(path)? {
+        hash.write(file_name(&name).as_bytes());
+        hash.write(&bytes);
+    }
     Ok(hash.hex())
+}
+
+/// The recordings' sources for `path` (the file, the folder's recordings in name order, or
+/// the shipped ones): each one's name for messages and its bytes.
+fn recording_sources(path: Option<&std::path::Path>) -> Result<Vec<(String, Vec<u8>)>> {
+    match path {
+        Some(path) => recording_files(path)?
+            .into_iter()
+            .map(|file| {
+                let bytes = std::fs::read(&file).map_err(|e| Error::io("reading", &file, e))?;
+                Ok((file.display().to_string(), bytes))
+            })
+            .collect(),
+        None => Ok(shipped_texts()
+            .map(|(file, text)| (format!("{SHIPPED_FOLDER}/{file}"), text.as_bytes().to_vec()))
+            .collect()),
+    }
+}
+
+/// The last part of a source's name: what the fingerprint hashes.
+fn file_name(name: &str) -> &str {
+    name.rsplit('/').next().unwrap_or(name)
 }
 
 /// The recording at `path`, or every `flow_U*.json` in the folder `path`.
@@ -89,24 +125,67 @@ fn recording_files(path: &std::path::Path) -> Result<Vec<std::path::PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fluid::sampled::{FlowRecorder, RecordedHull};
+    use crate::fluid::ship_grid::ShipGrid;
+
+    /// An empty recording's JSON at `speed`.
+    fn recording_text(speed: Real, scene: &str) -> String {
+        let grid = ShipGrid::covering(0.0, 1.0, 0.0, 1.0, 0.5);
+        let hull = RecordedHull {
+            lpp_m: 1.0,
+            beam_m: 0.2,
+            draft_m: 0.05,
+            length_m: 1.05,
+            volume_m3: 0.008,
+        };
+        let r = FlowRecorder::new(grid).recording(scene, speed, 0.01, true, hull);
+        serde_json::to_string(&r).unwrap()
+    }
 
     #[test]
-    fn a_recordings_fingerprint_changes_with_any_byte_and_ignores_other_files() {
+    fn a_recordings_fingerprint_follows_the_recording_at_its_speed_only() {
         let dir = tempfile::tempdir().unwrap();
         let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
-        write("flow_U1.000.json", "{\"a\": 1}");
-        write("flow_U2.000.json", "{\"b\": 2}");
-        let first = recordings_fingerprint(Some(dir.path())).unwrap();
-        assert_eq!(first.len(), 16);
-        assert_eq!(recordings_fingerprint(Some(dir.path())).unwrap(), first);
+        write("flow_U1.000.json", &recording_text(1.0, "a"));
+        let alone = recordings_fingerprint(Some(dir.path()), 1.0).unwrap();
+        assert_eq!(alone.len(), 16);
+        // A folder of one recording: the key of the runs saved before is the same.
+        assert_eq!(
+            legacy_recordings_fingerprint(Some(dir.path())).unwrap(),
+            alone
+        );
+        write("flow_U2.000.json", &recording_text(2.0, "b"));
         write("notes.txt", "not a recording");
-        assert_eq!(recordings_fingerprint(Some(dir.path())).unwrap(), first);
-        write("flow_U2.000.json", "{\"b\": 3}");
-        assert_ne!(recordings_fingerprint(Some(dir.path())).unwrap(), first);
-        // One file, and the shipped set, have their own.
-        let one = recordings_fingerprint(Some(&dir.path().join("flow_U1.000.json"))).unwrap();
-        assert_ne!(one, first);
-        assert_ne!(recordings_fingerprint(None).unwrap(), first);
-        assert!(recordings_fingerprint(Some(&dir.path().join("missing.json"))).is_err());
+        // Another speed's recording added: the 1 m/s key stays, the whole folder's changes.
+        assert_eq!(
+            recordings_fingerprint(Some(dir.path()), 1.0).unwrap(),
+            alone
+        );
+        assert_ne!(
+            legacy_recordings_fingerprint(Some(dir.path())).unwrap(),
+            alone
+        );
+        let two = recordings_fingerprint(Some(dir.path()), 2.0).unwrap();
+        assert_ne!(two, alone);
+        // Its own recording changed: the key changes.
+        write("flow_U1.000.json", &recording_text(1.0, "c"));
+        assert_ne!(
+            recordings_fingerprint(Some(dir.path()), 1.0).unwrap(),
+            alone
+        );
+        assert_eq!(recordings_fingerprint(Some(dir.path()), 2.0).unwrap(), two);
+        // One file is keyed by its name and bytes as in its folder.
+        let file = dir.path().join("flow_U2.000.json");
+        assert_eq!(recordings_fingerprint(Some(&file), 2.0).unwrap(), two);
+        // No recording at the speed: every one's.
+        assert_eq!(
+            recordings_fingerprint(Some(dir.path()), 3.0).unwrap(),
+            legacy_recordings_fingerprint(Some(dir.path())).unwrap()
+        );
+        assert!(recordings_fingerprint(Some(&dir.path().join("missing.json")), 1.0).is_err());
+        // The shipped ones: one speed's differs from the whole set's and from another's.
+        let shipped = recordings_fingerprint(None, 1.304).unwrap();
+        assert_ne!(shipped, legacy_recordings_fingerprint(None).unwrap());
+        assert_ne!(shipped, recordings_fingerprint(None, 0.690).unwrap());
     }
 }
