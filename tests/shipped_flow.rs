@@ -97,20 +97,27 @@ fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
 }
 
 #[test]
-fn the_held_coarse_recordings_are_averaged_a_hull_length_of_flow_after_the_ramp() {
-    // The coarse level with the ship held at its settled sinkage and trim (docs/coupled.md,
-    // "The start's heave transient"): each window starts at least Lpp / U after the 0.5 s
-    // surge ramp, once the water has passed along the whole hull.
-    for r in fits_the_paper_ship("coarse-held", 0.1) {
-        assert_eq!(r.scene, "quick-open-water-held");
-        let after_ramp = r.window_s.0 - 0.5;
-        assert!(
-            after_ramp >= 4.82 / r.speed_mps,
-            "{} m/s: window from {} s",
-            r.speed_mps,
-            r.window_s.0
-        );
-        assert!(r.steps >= 90, "{} steps", r.steps);
+fn the_held_recordings_are_averaged_a_hull_length_of_flow_after_the_ramp() {
+    // Each level with the ship held at its settled sinkage and trim (docs/coupled.md, "The
+    // start's heave transient"), coarse also with the side's sloshing damped: each window
+    // starts at least Lpp / U after the 0.5 s surge ramp, once the water has passed along the
+    // whole hull.
+    for (folder, step_m) in [
+        ("coarse-held", 0.1),
+        ("coarse-held-side-damped", 0.1),
+        ("refined-held", 0.05),
+    ] {
+        for r in fits_the_paper_ship(folder, step_m) {
+            assert_eq!(r.scene, "quick-open-water-held", "{folder}");
+            let after_ramp = r.window_s.0 - 0.5;
+            assert!(
+                after_ramp >= 4.82 / r.speed_mps,
+                "{folder}, {} m/s: window from {} s",
+                r.speed_mps,
+                r.window_s.0
+            );
+            assert!(r.steps >= 90, "{folder}: {} steps", r.steps);
+        }
     }
 }
 
