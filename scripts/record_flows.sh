@@ -3,13 +3,13 @@
 # one of foam_case's mesh levels (coarse, refined, medium), coupled (`packice serve`, heave
 # and pitch free) with quick's ice
 # field moved out of the ship's path (x from 15 m; the ship's bow sails from 6 m to 10 m at
-# most), at each speed, averaged over the last second of the run. One-way coupling: the flow
+# most), at each speed, averaged over the last second of the run (--window). One-way coupling: the flow
 # does not depend on the ice, so open water serves every field (docs/coupled.md, "The shipped
 # recordings"). On 2 cores about 15 minutes a speed on coarse.
 #
 #   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
 #                           [--hold | --pose-from DIR] [--write-interval W]
-#                           [--side-damping on|off]
+#                           [--side-damping on|off] [--window S]
 #                           [SPEED:END_TIME[:DT] ...]
 #
 # --hold: record without the start's heave transient (docs/coupled.md). After each speed's
@@ -23,6 +23,10 @@
 # --write-interval W: the solver writes its fields every W s of CFD time (default: at the
 # end only), and packice saves its state at each write, so that a run stopped by a crash or
 # the end of a session can go on from its latest write (foam_case/Allrun --resume).
+#
+# --window S: average the last S seconds of the run (default 1; e.g. 2.35, one period of the
+# held runs' resistance swing, docs/coupled.md). A run stopped with another window is not
+# resumed with this one (its scene differs).
 #
 # --side-damping on: the case damps the tank's transverse sloshing in the last metre before its
 # side wall (foam_case/README.md); such runs have their own work folder (LEVEL-side-damped)
@@ -46,6 +50,7 @@ hold=0
 pose_from=
 write_interval=
 side_damping=off
+window=1
 runs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -57,6 +62,7 @@ while [ $# -gt 0 ]; do
     --pose-from) hold=1; pose_from=$(realpath "$2"); shift 2 ;;
     --write-interval) write_interval=$2; shift 2 ;;
     --side-damping) side_damping=$2; shift 2 ;;
+    --window) window=$2; shift 2 ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
   esac
@@ -129,7 +135,11 @@ for run in "${runs[@]}"; do
   end=${rest%%:*}
   dt=0.01
   [ "$rest" = "$end" ] || dt=${rest#*:}
-  record_after=$(python3 -c "print(round($end - 1.0, 6))")
+  # Printed as Python prints it (5.0, not 5): the scene's text keys the runs made before.
+  [[ "$window" =~ ^[0-9]+(\.[0-9]+)?$ && "$end" =~ ^[0-9]+(\.[0-9]+)?$ ]] \
+    || { echo "error: --window $window and the end time $end must be numbers of seconds" >&2; exit 1; }
+  record_after=$(python3 -c "w, e = float($window), $end; print(round(e - w, 6) if 0 < w < e else '')")
+  [ -n "$record_after" ] || { echo "error: --window $window does not fit in a run to t = $end s" >&2; exit 1; }
   scene=$work/open_U$speed.toml
   "$packice" scene show quick | sed \
     -e 's/^name = "quick"/name = "quick-open-water"/' \
@@ -141,7 +151,9 @@ for run in "${runs[@]}"; do
     || { echo "error: quick's scene text changed; update $0" >&2; exit 1; }
   out=$work/out_U$speed
   [ -z "$pose_from" ] || out=$pose_from/out_U$speed
-  if ! recorded "$out"; then
+  # The free run: recorded as it was asked (its window and end time), or, for --hold, any
+  # that finished (only its settled pose is used).
+  if ! recorded "$out" || { [ "$hold" = 0 ] && ! cmp -s "$scene" "$out/scene_given.toml"; }; then
     [ -z "$pose_from" ] || { echo "error: no free run in $out" >&2; exit 1; }
     echo "== $speed m/s to t = $end s (step $dt s), recorded from $record_after s ($(date -u +%T))"
     run_case "$out" "$scene"
