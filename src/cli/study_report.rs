@@ -208,15 +208,62 @@ where
             )))
             .map_err(err)?;
     }
+    let anchors: Vec<(i32, i32)> = points
+        .iter()
+        .map(|&(w, e, _, _)| chart.backend_coord(&(w, e)))
+        .collect();
+    let widths: Vec<i32> = points
+        .iter()
+        .map(|p| label_width_px(p.3, LABEL_FONT_PX))
+        .collect();
+    let offsets = label_offsets(&anchors, &widths, LABEL_FONT_PX + 3);
     chart
-        .draw_series(points.iter().map(|&(w, e, _, value)| {
-            EmptyElement::at((w, e))
-                + Circle::new((0, 0), 5, BLUE.filled())
-                + Text::new(value.to_owned(), (8, -18), (font::FAMILY, 15))
-        }))
+        .draw_series(
+            points
+                .iter()
+                .zip(offsets)
+                .map(|(&(w, e, _, value), offset)| {
+                    EmptyElement::at((w, e))
+                        + Circle::new((0, 0), 5, BLUE.filled())
+                        + Text::new(value.to_owned(), offset, (font::FAMILY, LABEL_FONT_PX))
+                }),
+        )
         .map_err(err)?;
     root.present().map_err(err)?;
     Ok(())
+}
+
+/// The points' labels' font size, px.
+const LABEL_FONT_PX: i32 = 15;
+
+/// A label's width in pixels at `font_px`: an upper bound of the chart font's mean advance.
+fn label_width_px(text: &str, font_px: i32) -> i32 {
+    (text.chars().count() as f64 * 0.6 * font_px as f64).ceil() as i32
+}
+
+/// Where each point's label goes, as an offset from its point (pixels, y down): above and
+/// right of it (8, -18) unless that box (`widths[i]` by `height`) overlaps a label placed
+/// before, then the nearest free row above or below, in steps of `height`.
+fn label_offsets(anchors: &[(i32, i32)], widths: &[i32], height: i32) -> Vec<(i32, i32)> {
+    let overlaps = |a: (i32, i32, i32), b: (i32, i32, i32)| {
+        a.0 < b.0 + b.2 && b.0 < a.0 + a.2 && a.1 < b.1 + height && b.1 < a.1 + height
+    };
+    let mut placed: Vec<(i32, i32, i32)> = Vec::new();
+    let mut offsets = Vec::with_capacity(anchors.len());
+    for (&(x, y), &w) in anchors.iter().zip(widths) {
+        let base = (8, -18);
+        let candidates = std::iter::once(0).chain((1..=8).flat_map(|k| [-k, k]));
+        let offset = candidates
+            .map(|k| (base.0, base.1 + k * height))
+            .find(|&(dx, dy)| {
+                let bx = (x + dx, y + dy, w);
+                placed.iter().all(|&p| !overlaps(bx, p))
+            })
+            .unwrap_or(base);
+        placed.push((x + offset.0, y + offset.1, w));
+        offsets.push(offset);
+    }
+    offsets
 }
 
 /// Ticks of a log axis from `lo` to `hi`: 1, 2 and 5 times the powers of ten between them (a
@@ -247,7 +294,23 @@ fn ticks_of(lo: f64, hi: f64, multiples: &[f64]) -> Vec<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::log_ticks;
+    use super::{label_offsets, log_ticks};
+
+    #[test]
+    fn labels_of_points_that_coincide_are_moved_apart_and_others_stay() {
+        // Two points 10 px apart with long labels, and one far away.
+        let anchors = [(100, 200), (110, 200), (600, 50)];
+        let widths = [300, 300, 100];
+        let off = label_offsets(&anchors, &widths, 18);
+        assert_eq!(off[0], (8, -18));
+        assert_eq!(off[2], (8, -18));
+        let (a, b) = (
+            (anchors[0].1 + off[0].1, anchors[0].0 + off[0].0),
+            (anchors[1].1 + off[1].1, anchors[1].0 + off[1].0),
+        );
+        assert!((a.0 - b.0).abs() >= 18, "{off:?}");
+        assert_eq!(b.1, 118);
+    }
 
     #[test]
     fn a_log_axis_within_one_decade_still_gets_labels() {

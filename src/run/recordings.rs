@@ -38,14 +38,10 @@ pub fn recordings_fingerprint(path: Option<&std::path::Path>, speed: Real) -> Re
     let sources = recording_sources(path)?;
     let mut at_speed = Fnv1a::default();
     let mut found = false;
-    for (name, bytes) in &sources {
-        let recording = match path {
-            Some(_) => Recording::read(std::path::Path::new(name))?,
-            None => Recording::parse(&String::from_utf8_lossy(bytes), name)?,
-        };
+    for source in &sources {
+        let recording = source.parse()?;
         if recording_at(std::slice::from_ref(&recording), speed).is_some() {
-            at_speed.write(file_name(name).as_bytes());
-            at_speed.write(bytes);
+            source.hash_into(&mut at_speed);
             found = true;
         }
     }
@@ -60,33 +56,66 @@ pub fn recordings_fingerprint(path: Option<&std::path::Path>, speed: Real) -> Re
 /// runs that studies saved before [`recordings_fingerprint`] covered one speed's only.
 pub fn legacy_recordings_fingerprint(path: Option<&std::path::Path>) -> Result<String> {
     let mut hash = Fnv1a::default();
-    for (name, bytes) in recording_sources(path)? {
-        hash.write(file_name(&name).as_bytes());
-        hash.write(&bytes);
+    for source in recording_sources(path)? {
+        source.hash_into(&mut hash);
     }
     Ok(hash.hex())
 }
 
-/// The recordings' sources for `path` (the file, the folder's recordings in name order, or
-/// the shipped ones): each one's name for messages and its bytes.
-fn recording_sources(path: Option<&std::path::Path>) -> Result<Vec<(String, Vec<u8>)>> {
+/// One recording's file as read: its name, where it is (for messages) and its bytes.
+struct Source {
+    file_name: String,
+    origin: String,
+    bytes: Vec<u8>,
+}
+
+impl Source {
+    /// The recording, checked (gzip-compressed where the name ends in `.gz`).
+    fn parse(&self) -> Result<Recording> {
+        if self.file_name.ends_with(".gz") {
+            return Recording::parse_gzip(&self.bytes, &self.origin);
+        }
+        let text = std::str::from_utf8(&self.bytes).map_err(|e| {
+            Error::Setup(format!(
+                "{} is not a packice flow recording: {e}",
+                self.origin
+            ))
+        })?;
+        Recording::parse(text, &self.origin)
+    }
+
+    /// Adds its name and bytes to `hash`.
+    fn hash_into(&self, hash: &mut Fnv1a) {
+        hash.write(self.file_name.as_bytes());
+        hash.write(&self.bytes);
+    }
+}
+
+/// The recordings' files for `path`: the file, the folder's recordings in name order, or
+/// the shipped ones.
+fn recording_sources(path: Option<&std::path::Path>) -> Result<Vec<Source>> {
     match path {
         Some(path) => recording_files(path)?
             .into_iter()
             .map(|file| {
                 let bytes = std::fs::read(&file).map_err(|e| Error::io("reading", &file, e))?;
-                Ok((file.display().to_string(), bytes))
+                Ok(Source {
+                    file_name: file
+                        .file_name()
+                        .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+                    origin: format!("`{}`", file.display()),
+                    bytes,
+                })
             })
             .collect(),
         None => Ok(shipped_texts()
-            .map(|(file, text)| (format!("{SHIPPED_FOLDER}/{file}"), text.as_bytes().to_vec()))
+            .map(|(file, text)| Source {
+                file_name: file.to_string(),
+                origin: format!("{SHIPPED_FOLDER}/{file}"),
+                bytes: text.as_bytes().to_vec(),
+            })
             .collect()),
     }
-}
-
-/// The last part of a source's name: what the fingerprint hashes.
-fn file_name(name: &str) -> &str {
-    name.rsplit('/').next().unwrap_or(name)
 }
 
 /// The recording at `path`, or every `flow_U*.json` in the folder `path`.
