@@ -14,7 +14,7 @@ use anyhow::{Context, Result, bail};
 
 use packice::math::Real;
 use packice::run::prepared::Prepared;
-use packice::run::recordings::{legacy_recordings_fingerprint, recordings_fingerprint};
+use packice::run::recordings::recordings_fingerprints;
 use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
 use packice::study::{self, Knob, StudyRun};
@@ -388,10 +388,8 @@ fn with_flow_fingerprint(text: String, flow: &Flow, speed: Real) -> Result<(Stri
         text.push_str(&format!("# packice study: recordings {print}\n"));
         text
     };
-    Ok((
-        keyed(recordings_fingerprint(path.as_deref(), speed)?),
-        keyed(legacy_recordings_fingerprint(path.as_deref())?),
-    ))
+    let prints = recordings_fingerprints(path.as_deref(), speed)?;
+    Ok((keyed(prints.at_speed), keyed(prints.all)))
 }
 
 /// A saved run for this scene text, speed and duration, if there is one.

@@ -224,22 +224,24 @@ impl Recording {
     /// A file ending in `.gz` is read through gzip.
     pub fn read(path: &Path) -> Result<Self> {
         let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
-        let origin = format!("`{}`", path.display());
-        let text = if path.extension().is_some_and(|e| e == "gz") {
-            gunzip(&bytes).map_err(|e| Error::io("decompressing", path, e))?
+        let gzipped = path.extension().is_some_and(|e| e == "gz");
+        Recording::decode(&bytes, gzipped, &format!("`{}`", path.display()))
+    }
+
+    /// A recording from a file's `bytes` (gzip-compressed JSON where `gzipped`, else JSON),
+    /// checked; `origin` names it in the messages.
+    pub fn decode(bytes: &[u8], gzipped: bool, origin: &str) -> Result<Self> {
+        let inflated;
+        let text = if gzipped {
+            inflated = gunzip(bytes)
+                .map_err(|e| Error::Setup(format!("{origin} does not decompress: {e}")))?;
+            inflated.as_str()
         } else {
-            String::from_utf8(bytes).map_err(|e| {
+            std::str::from_utf8(bytes).map_err(|e| {
                 Error::Setup(format!("{origin} is not a packice flow recording: {e}"))
             })?
         };
-        Recording::parse(&text, &origin)
-    }
-
-    /// A recording from its gzip-compressed JSON `bytes` (a `.json.gz` file's), checked.
-    pub fn parse_gzip(bytes: &[u8], origin: &str) -> Result<Self> {
-        let text = gunzip(bytes)
-            .map_err(|e| Error::Setup(format!("{origin} does not decompress: {e}")))?;
-        Recording::parse(&text, origin)
+        Recording::parse(text, origin)
     }
 
     /// A recording from its JSON `text`, checked; `origin` names it in the messages.

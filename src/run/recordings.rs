@@ -30,36 +30,40 @@ pub fn load_recordings(path: Option<&std::path::Path>) -> Result<Vec<Recording>>
     }
 }
 
-/// A fingerprint of the recording [`load_recordings`] gives a run at `speed` (m/s) for `path`
-/// (FNV-1a over its file name and bytes, as 16 hex digits): a saved result made with another
-/// recording at the same path is not taken for this one's, and recordings of other speeds
-/// added to a folder leave it alone. With no recording at `speed` it covers them all.
-pub fn recordings_fingerprint(path: Option<&std::path::Path>, speed: Real) -> Result<String> {
-    let sources = recording_sources(path)?;
+/// Fingerprints of the recordings [`load_recordings`] gives for `path` (FNV-1a over each
+/// file's name and bytes, as 16 hex digits), each read once.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordingsFingerprints {
+    /// The recording a run at the speed asked for replays: a saved result made with another
+    /// recording at the same path is not taken for this one's, and recordings of other
+    /// speeds added to a folder leave it alone. With no recording at the speed, `all`.
+    pub at_speed: String,
+    /// Every recording at the path: the key of the runs that studies saved before the key
+    /// covered one speed's only.
+    pub all: String,
+}
+
+/// The [`RecordingsFingerprints`] of `path` for a run at `speed` (m/s).
+pub fn recordings_fingerprints(
+    path: Option<&std::path::Path>,
+    speed: Real,
+) -> Result<RecordingsFingerprints> {
     let mut at_speed = Fnv1a::default();
+    let mut all = Fnv1a::default();
     let mut found = false;
-    for source in &sources {
+    for source in recording_sources(path)? {
         let recording = source.parse()?;
         if recording_at(std::slice::from_ref(&recording), speed).is_some() {
             source.hash_into(&mut at_speed);
             found = true;
         }
+        source.hash_into(&mut all);
     }
-    if found {
-        Ok(at_speed.hex())
-    } else {
-        legacy_recordings_fingerprint(path)
-    }
-}
-
-/// The fingerprint of every recording [`load_recordings`] reads for `path`, the key of the
-/// runs that studies saved before [`recordings_fingerprint`] covered one speed's only.
-pub fn legacy_recordings_fingerprint(path: Option<&std::path::Path>) -> Result<String> {
-    let mut hash = Fnv1a::default();
-    for source in recording_sources(path)? {
-        source.hash_into(&mut hash);
-    }
-    Ok(hash.hex())
+    let all = all.hex();
+    Ok(RecordingsFingerprints {
+        at_speed: if found { at_speed.hex() } else { all.clone() },
+        all,
+    })
 }
 
 /// One recording's file as read: its name, where it is (for messages) and its bytes.
@@ -72,16 +76,7 @@ struct Source {
 impl Source {
     /// The recording, checked (gzip-compressed where the name ends in `.gz`).
     fn parse(&self) -> Result<Recording> {
-        if self.file_name.ends_with(".gz") {
-            return Recording::parse_gzip(&self.bytes, &self.origin);
-        }
-        let text = std::str::from_utf8(&self.bytes).map_err(|e| {
-            Error::Setup(format!(
-                "{} is not a packice flow recording: {e}",
-                self.origin
-            ))
-        })?;
-        Recording::parse(text, &self.origin)
+        Recording::decode(&self.bytes, self.file_name.ends_with(".gz"), &self.origin)
     }
 
     /// Adds its name and bytes to `hash`.
@@ -175,46 +170,39 @@ mod tests {
     fn a_recordings_fingerprint_follows_the_recording_at_its_speed_only() {
         let dir = tempfile::tempdir().unwrap();
         let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
+        let keys =
+            |path: &std::path::Path, speed| recordings_fingerprints(Some(path), speed).unwrap();
         write("flow_U1.000.json", &recording_text(1.0, "a"));
-        let alone = recordings_fingerprint(Some(dir.path()), 1.0).unwrap();
-        assert_eq!(alone.len(), 16);
+        let alone = keys(dir.path(), 1.0);
+        assert_eq!(alone.at_speed.len(), 16);
         // A folder of one recording: the key of the runs saved before is the same.
-        assert_eq!(
-            legacy_recordings_fingerprint(Some(dir.path())).unwrap(),
-            alone
-        );
+        assert_eq!(alone.all, alone.at_speed);
         write("flow_U2.000.json", &recording_text(2.0, "b"));
         write("notes.txt", "not a recording");
         // Another speed's recording added: the 1 m/s key stays, the whole folder's changes.
-        assert_eq!(
-            recordings_fingerprint(Some(dir.path()), 1.0).unwrap(),
-            alone
-        );
-        assert_ne!(
-            legacy_recordings_fingerprint(Some(dir.path())).unwrap(),
-            alone
-        );
-        let two = recordings_fingerprint(Some(dir.path()), 2.0).unwrap();
-        assert_ne!(two, alone);
-        // Its own recording changed: the key changes.
+        let both = keys(dir.path(), 1.0);
+        assert_eq!(both.at_speed, alone.at_speed);
+        assert_ne!(both.all, alone.all);
+        let two = keys(dir.path(), 2.0);
+        assert_ne!(two.at_speed, alone.at_speed);
+        assert_eq!(two.all, both.all);
+        // Its own recording changed: the key changes, the other speed's stays.
         write("flow_U1.000.json", &recording_text(1.0, "c"));
-        assert_ne!(
-            recordings_fingerprint(Some(dir.path()), 1.0).unwrap(),
-            alone
-        );
-        assert_eq!(recordings_fingerprint(Some(dir.path()), 2.0).unwrap(), two);
+        assert_ne!(keys(dir.path(), 1.0).at_speed, alone.at_speed);
+        assert_eq!(keys(dir.path(), 2.0).at_speed, two.at_speed);
         // One file is keyed by its name and bytes as in its folder.
         let file = dir.path().join("flow_U2.000.json");
-        assert_eq!(recordings_fingerprint(Some(&file), 2.0).unwrap(), two);
+        assert_eq!(keys(&file, 2.0).at_speed, two.at_speed);
         // No recording at the speed: every one's.
-        assert_eq!(
-            recordings_fingerprint(Some(dir.path()), 3.0).unwrap(),
-            legacy_recordings_fingerprint(Some(dir.path())).unwrap()
-        );
-        assert!(recordings_fingerprint(Some(&dir.path().join("missing.json")), 1.0).is_err());
+        let none = keys(dir.path(), 3.0);
+        assert_eq!(none.at_speed, none.all);
+        assert!(recordings_fingerprints(Some(&dir.path().join("missing.json")), 1.0).is_err());
         // The shipped ones: one speed's differs from the whole set's and from another's.
-        let shipped = recordings_fingerprint(None, 1.304).unwrap();
-        assert_ne!(shipped, legacy_recordings_fingerprint(None).unwrap());
-        assert_ne!(shipped, recordings_fingerprint(None, 0.690).unwrap());
+        let shipped = recordings_fingerprints(None, 1.304).unwrap();
+        assert_ne!(shipped.at_speed, shipped.all);
+        assert_ne!(
+            shipped.at_speed,
+            recordings_fingerprints(None, 0.690).unwrap().at_speed
+        );
     }
 }
