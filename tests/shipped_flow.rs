@@ -245,3 +245,59 @@ fn the_gap_ahead_of_the_coarse_stem_is_filled_with_water_and_the_hull_is_not() {
         }
     }
 }
+
+/// `packice run quick` at 1.304 m/s for `seconds` with `sets`, quiet, one thread; its time
+/// series' text.
+fn quick_time_series(sets: &[&str], seconds: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cmd = packice();
+    cmd.args(["run", "quick", "--speeds", "1.304", "--duration", seconds]);
+    cmd.args(["--threads", "1", "--quiet", "--out"])
+        .arg(dir.path());
+    for set in sets {
+        cmd.args(["--set", set]);
+    }
+    let out = cmd.output().unwrap();
+    assert_succeeded(&out);
+    let text = std::fs::read_to_string(dir.path().join("timeseries_U1.304.csv")).unwrap();
+    // All but the last column, the wall time.
+    text.lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(physics, _wall)| physics))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The first line where time series `a` and `b` differ, if any.
+fn first_difference(a: &str, b: &str) -> Option<(usize, String, String)> {
+    let (la, lb): (Vec<_>, Vec<_>) = (a.lines().collect(), b.lines().collect());
+    (0..la.len().max(lb.len()))
+        .find(|&i| la.get(i) != lb.get(i))
+        .map(|i| {
+            let line = |l: &[&str]| l.get(i).copied().unwrap_or("(none)").to_owned();
+            (i, line(&la), line(&lb))
+        })
+}
+
+#[test]
+fn a_recorded_flow_with_both_parts_from_the_double_body_sails_as_the_double_body() {
+    // 1.2 s: the bow meets the ice after 0.77 s, so floes are pushed by the water and the hull.
+    let potential = quick_time_series(&[], "1.2");
+    let parts = [
+        "flow.model=\"recorded\"",
+        "flow.path=\"assets/flows/refined-held\"",
+        "flow.velocity=\"potential\"",
+        "flow.surface=\"potential\"",
+    ];
+    let both = quick_time_series(&parts, "1.2");
+    assert_eq!(first_difference(&both, &potential), None);
+    // The hull met floes (its contacts, column 10, not all 0).
+    assert!(
+        potential
+            .lines()
+            .skip(1)
+            .any(|l| l.split(',').nth(10) != Some("0"))
+    );
+    // The double body's velocity under the recorded surface is another water.
+    let velocity_only = quick_time_series(&parts[..3], "1.2");
+    assert!(first_difference(&velocity_only, &potential).is_some());
+}

@@ -40,8 +40,10 @@ pub struct Args {
     /// recorded:PATH, the recordings in the file or folder PATH, e.g. another mesh level's),
     /// region (time.region_of_influence; off,on),
     /// pressure_gradient (ice.hydrodynamics.pressure_gradient; off,on), added_mass
-    /// (ice.hydrodynamics.added_mass; off,on), fill_gaps (flow.fill_gaps of a recorded or
-    /// coupled scene, e.g. quick-cfd; off,on).
+    /// (ice.hydrodynamics.added_mass; off,on), fill_gaps (flow.fill_gaps of a recorded
+    /// scene, e.g. quick-cfd; off,on), flow_velocity and flow_surface (flow.velocity and
+    /// flow.surface of a recorded scene: that part of the water from the recording or from
+    /// the double body; recorded,potential).
     #[arg(long, value_parser = parse_knob)]
     knob: Knob,
     /// The values tried [default: the knob's, above].
@@ -50,7 +52,7 @@ pub struct Args {
     /// The value the others are compared with [default: the finest: the smallest step or
     /// spacing, the longest field, composite floes, the shipped CFD recordings (else the
     /// potential flow), the region of influence off, the pressure gradient and the added
-    /// mass on].
+    /// mass on, the recording's own velocity and surface].
     #[arg(long)]
     reference: Option<String>,
     /// The fields: one run per value and seed.
@@ -117,10 +119,16 @@ pub fn run(args: Args) -> Result<()> {
             base.origin
         );
     }
-    if knob == Knob::FillGaps && !matches!(base.scene.flow, Flow::Recorded { .. }) {
+    let of_a_recording = matches!(
+        knob,
+        Knob::FillGaps | Knob::FlowVelocity | Knob::FlowSurface
+    );
+    if of_a_recording && !matches!(base.scene.flow, Flow::Recorded { .. }) {
         bail!(
-            "--knob fill_gaps varies a recorded flow's flow.fill_gaps, and {} sails {}: study a \
-             scene that replays a recording (e.g. quick-cfd)",
+            "--knob {} varies a recorded flow's {}, and {} sails {}: study a scene that replays \
+             a recording (e.g. quick-cfd)",
+            knob.name(),
+            knob.key(),
             base.origin,
             base.scene.flow.describe()
         );

@@ -109,3 +109,76 @@ impl FlowField for AcceleratingCurrent {
         Vector3::new(self.acceleration.x, self.acceleration.y, 0.0)
     }
 }
+
+/// The water of two flow models in one: the velocity of `velocity`, and the free surface with
+/// the pressure gradient under it of `surface` (to tell which part of a flow moves a result,
+/// e.g. a recording's velocity under the double body's rigid lid). It wakes a floe where
+/// either moves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SplitFlow<V, S> {
+    /// The flow whose velocity the floes feel.
+    pub velocity: V,
+    /// The flow whose surface height and pressure gradient the floes feel.
+    pub surface: S,
+}
+
+impl<V: FlowField, S: FlowField> FlowField for SplitFlow<V, S> {
+    fn sample(&self, p: &Vector3, t: Real) -> FluidSample {
+        FluidSample {
+            velocity: self.velocity.sample(p, t).velocity,
+            surface_z: self.surface.sample(p, t).surface_z,
+        }
+    }
+
+    fn moving_at(&self, p: &Vector3, t: Real) -> bool {
+        self.velocity.moving_at(p, t) || self.surface.moving_at(p, t)
+    }
+
+    fn water_acceleration(&self, p: &Vector3, t: Real) -> Vector3 {
+        self.surface.water_acceleration(p, t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_split_flow_takes_the_velocity_of_one_flow_and_the_surface_of_the_other() {
+        let current = UniformCurrent {
+            velocity: Vector3::new(0.3, -0.1, 0.0),
+        };
+        let accelerating = AcceleratingCurrent {
+            velocity: Vector3::new(-1.0, 2.0, 0.0),
+            acceleration: Vector3::new(0.5, 0.25, 0.0),
+        };
+        let p = Vector3::new(1.0, 2.0, -0.01);
+        let split = SplitFlow {
+            velocity: current,
+            surface: accelerating,
+        };
+        assert_eq!(split.sample(&p, 2.0).velocity, current.velocity);
+        assert_eq!(split.water_acceleration(&p, 2.0), accelerating.acceleration);
+        let swapped = SplitFlow {
+            velocity: accelerating,
+            surface: current,
+        };
+        assert_eq!(
+            swapped.sample(&p, 2.0).velocity,
+            Vector3::new(0.0, 2.5, 0.0)
+        );
+        assert_eq!(swapped.water_acceleration(&p, 2.0), Vector3::zeros());
+        // The surface height is the surface flow's; either flow's motion wakes a floe.
+        assert_eq!(split.sample(&p, 0.0).surface_z, 0.0);
+        let calm = SplitFlow {
+            velocity: StillWater,
+            surface: StillWater,
+        };
+        assert!(!calm.moving_at(&p, 0.0));
+        let moving = SplitFlow {
+            velocity: StillWater,
+            surface: current,
+        };
+        assert!(moving.moving_at(&p, 0.0));
+    }
+}

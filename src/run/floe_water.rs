@@ -4,12 +4,12 @@
 use super::prepared::{Prepared, check_replay};
 use super::recordings::recording_source;
 use crate::fluid::hull_flow::HullFlow;
-use crate::fluid::{FlowField, FluidSample, StillWater};
+use crate::fluid::{FlowField, FluidSample, SplitFlow, StillWater};
 use crate::hull::ShipHull;
 use crate::hull::waterplane::WaterplaneSection;
 use crate::ice_field::IceField;
 use crate::math::{Real, Vector2, Vector3};
-use crate::scene::{Flow, Scene};
+use crate::scene::{Flow, FlowPart, Scene};
 use crate::{Error, Result};
 
 /// The scene's flow at `speed` for a ship whose AP starts at tank x `ap_x` and whose frame
@@ -25,16 +25,22 @@ pub(super) fn flow_at_speed(
     ap_x: Real,
     start: Vector2,
 ) -> Result<Box<dyn FlowField + Send>> {
+    let potential = || -> Result<HullFlow> {
+        let table = prepared
+            .unit_flow
+            .clone()
+            .ok_or_else(|| Error::Setup("the potential flow was not prepared".into()))?;
+        Ok(HullFlow::with_table(table, speed, ap_x))
+    };
     Ok(match &scene.flow {
         Flow::Still | Flow::Openfoam(_) => Box::new(StillWater),
-        Flow::Potential => {
-            let table = prepared
-                .unit_flow
-                .clone()
-                .ok_or_else(|| Error::Setup("the potential flow was not prepared".into()))?;
-            Box::new(HullFlow::with_table(table, speed, ap_x))
-        }
-        Flow::Recorded { path, fill_gaps } => {
+        Flow::Potential => Box::new(potential()?),
+        Flow::Recorded {
+            path,
+            fill_gaps,
+            velocity,
+            surface,
+        } => {
             let source = recording_source(path.as_deref());
             let recording = prepared.recording(speed).ok_or_else(|| {
                 Error::Setup(format!(
@@ -48,7 +54,18 @@ pub(super) fn flow_at_speed(
                 let section = WaterplaneSection::new(&hull.mesh, hull.draft_m);
                 flow.field.fill_water_gaps(|x, y| section.contains(x, y));
             }
-            Box::new(flow)
+            match (velocity, surface) {
+                (FlowPart::Recorded, FlowPart::Recorded) => Box::new(flow),
+                (FlowPart::Potential, FlowPart::Recorded) => Box::new(SplitFlow {
+                    velocity: potential()?,
+                    surface: flow,
+                }),
+                (FlowPart::Recorded, FlowPart::Potential) => Box::new(SplitFlow {
+                    velocity: flow,
+                    surface: potential()?,
+                }),
+                (FlowPart::Potential, FlowPart::Potential) => Box::new(potential()?),
+            }
         }
     })
 }

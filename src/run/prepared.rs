@@ -26,7 +26,7 @@ impl Prepared {
     /// Solves and tabulates what the scene's flow model needs.
     pub fn new(scene: &Scene, hull: &ShipHull, field: &IceField) -> Result<Self> {
         let unit_flow = match &scene.flow {
-            Flow::Potential => {
+            flow if flow.needs_potential() => {
                 let panels = wetted_panels(&world::panel_mesh(hull)?, hull.draft_m);
                 let solution = PanelSolution::solve(panels, true);
                 // The double-body surface is the calm level.

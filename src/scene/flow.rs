@@ -33,13 +33,40 @@ pub enum Flow {
         /// still water.
         #[serde(default = "default_true")]
         fill_gaps: bool,
+        /// Which flow gives the floes' water velocity: the recording's, or the double-body
+        /// potential flow's (to tell which part of the water moves a result).
+        #[serde(default, skip_serializing_if = "FlowPart::is_recorded")]
+        velocity: FlowPart,
+        /// Which flow gives the free surface and the pressure under it: the recording's
+        /// surface heights with their slope's pressure gradient (-g grad eta), or the double
+        /// body's rigid lid at the calm level with its own pressure gradient (Du/Dt).
+        #[serde(default, skip_serializing_if = "FlowPart::is_recorded")]
+        surface: FlowPart,
     },
+}
+
+/// The flow that gives one part of a recorded flow's water.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowPart {
+    /// The recording's.
+    #[default]
+    Recorded,
+    /// The double-body potential flow's, as `model = "potential"` gives it.
+    Potential,
+}
+
+impl FlowPart {
+    /// Whether it is the recording's (the default, not written out).
+    pub fn is_recorded(&self) -> bool {
+        *self == FlowPart::Recorded
+    }
 }
 
 impl Flow {
     /// The flow model in a few words, for a run's first line.
     pub fn describe(&self) -> String {
-        match self {
+        let model = match self {
             Flow::Still => "still water".to_owned(),
             Flow::Potential => "the double-body potential flow".to_owned(),
             Flow::Openfoam(_) => "OpenFOAM's flow, coupled".to_owned(),
@@ -47,6 +74,39 @@ impl Flow {
                 "the shipped CFD recordings (coarse mesh, open water)".to_owned()
             }
             Flow::Recorded { path: Some(p), .. } => format!("the flow recorded in {}", p.display()),
+        };
+        model + &self.parts_described()
+    }
+
+    /// For a recorded flow that takes a part from the double body, which.
+    fn parts_described(&self) -> String {
+        match self {
+            Flow::Recorded {
+                velocity, surface, ..
+            } => match (velocity, surface) {
+                (FlowPart::Recorded, FlowPart::Recorded) => String::new(),
+                (FlowPart::Potential, FlowPart::Recorded) => {
+                    ", with the double body's velocity".to_owned()
+                }
+                (FlowPart::Recorded, FlowPart::Potential) => {
+                    ", with the double body's level surface and pressure".to_owned()
+                }
+                (FlowPart::Potential, FlowPart::Potential) => {
+                    ", with the double body's velocity, level surface and pressure".to_owned()
+                }
+            },
+            _ => String::new(),
+        }
+    }
+
+    /// Whether its water needs the double-body potential flow.
+    pub fn needs_potential(&self) -> bool {
+        match self {
+            Flow::Potential => true,
+            Flow::Recorded {
+                velocity, surface, ..
+            } => !velocity.is_recorded() || !surface.is_recorded(),
+            _ => false,
         }
     }
 }

@@ -73,7 +73,7 @@ fn absolute(path: &Path) -> PathBuf {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{BUILTIN_SCENES, SceneOrigin, load, parse};
+    use super::super::{BUILTIN_SCENES, FlowPart, SceneOrigin, load, parse};
     use super::*;
 
     #[test]
@@ -122,6 +122,8 @@ mod tests {
         loaded.scene.flow = Flow::Recorded {
             path: Some(PathBuf::from("flows")),
             fill_gaps: true,
+            velocity: FlowPart::Potential,
+            surface: FlowPart::Recorded,
         };
         let resolved = loaded.resolved(&hull);
         let cwd = std::env::current_dir().unwrap();
@@ -134,6 +136,8 @@ mod tests {
             Flow::Recorded {
                 path: Some(cwd.join("flows")),
                 fill_gaps: true,
+                velocity: FlowPart::Potential,
+                surface: FlowPart::Recorded,
             }
         );
         let text = resolved.to_toml("").unwrap();

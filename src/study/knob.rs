@@ -29,6 +29,12 @@ pub enum Knob {
     /// `flow.fill_gaps`: a sampled flow's water between its samples (off or on; a recorded
     /// or coupled scene's).
     FillGaps,
+    /// `flow.velocity`: a recorded flow's water velocity from the recording or from the
+    /// double body (a recorded scene's).
+    FlowVelocity,
+    /// `flow.surface`: a recorded flow's free surface and the pressure under it from the
+    /// recording or from the double body's rigid lid (a recorded scene's).
+    FlowSurface,
 }
 
 /// How a knob's reference value is chosen among the values tried.
@@ -44,7 +50,7 @@ enum Finest {
 
 impl Knob {
     /// Every knob, in the order `--help` lists them.
-    pub const ALL: [Knob; 9] = [
+    pub const ALL: [Knob; 11] = [
         Knob::Dt,
         Knob::FloeModel,
         Knob::SphereSpacing,
@@ -54,6 +60,8 @@ impl Knob {
         Knob::PressureGradient,
         Knob::AddedMass,
         Knob::FillGaps,
+        Knob::FlowVelocity,
+        Knob::FlowSurface,
     ];
 
     /// The name on the command line.
@@ -68,6 +76,8 @@ impl Knob {
             Knob::PressureGradient => "pressure_gradient",
             Knob::AddedMass => "added_mass",
             Knob::FillGaps => "fill_gaps",
+            Knob::FlowVelocity => "flow_velocity",
+            Knob::FlowSurface => "flow_surface",
         }
     }
 
@@ -88,6 +98,8 @@ impl Knob {
             Knob::PressureGradient => "ice.hydrodynamics.pressure_gradient",
             Knob::AddedMass => "ice.hydrodynamics.added_mass",
             Knob::FillGaps => "flow.fill_gaps",
+            Knob::FlowVelocity => "flow.velocity",
+            Knob::FlowSurface => "flow.surface",
         }
     }
 
@@ -131,6 +143,7 @@ impl Knob {
             Knob::Region | Knob::PressureGradient | Knob::AddedMass | Knob::FillGaps => {
                 &["off", "on"]
             }
+            Knob::FlowVelocity | Knob::FlowSurface => &["recorded", "potential"],
         }
     }
 
@@ -166,6 +179,8 @@ impl Knob {
             Knob::Region => Finest::Named("off"),
             // The complete force model is the reference.
             Knob::PressureGradient | Knob::AddedMass | Knob::FillGaps => Finest::Named("on"),
+            // The recording's water whole is the reference.
+            Knob::FlowVelocity | Knob::FlowSurface => Finest::Named("recorded"),
         }
     }
 
@@ -369,5 +384,28 @@ mod tests {
             1
         );
         assert!(Knob::Dt.reference(&strings(&["0.1"]), Some("0.3")).is_err());
+    }
+
+    #[test]
+    fn a_flow_part_is_set_in_the_recorded_flow_and_the_recording_is_its_reference() {
+        let text = "[flow]\nmodel = \"recorded\"\npath = \"x\"\n";
+        let t: toml::Table = Knob::FlowVelocity
+            .apply(text, "potential")
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(t["flow"]["velocity"].as_str(), Some("potential"));
+        assert_eq!(t["flow"]["path"].as_str(), Some("x"));
+        let t: toml::Table = Knob::FlowSurface
+            .apply(text, "recorded")
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert_eq!(t["flow"]["surface"].as_str(), Some("recorded"));
+        assert!(Knob::FlowSurface.value("still").is_err());
+        for knob in [Knob::FlowVelocity, Knob::FlowSurface] {
+            let values = strings(knob.default_values());
+            assert_eq!(values[knob.reference(&values, None).unwrap()], "recorded");
+        }
     }
 }
