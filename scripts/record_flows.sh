@@ -9,7 +9,8 @@
 #
 #   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
 #                           [--hold | --pose-from DIR] [--write-interval W]
-#                           [--side-damping on|off] [--window S]
+#                           [--side-damping on|off] [--stabilised-turbulence on|off]
+#                           [--window S]
 #                           [SPEED:END_TIME[:DT] ...]
 #
 # --hold: record without the start's heave transient (docs/coupled.md). After each speed's
@@ -32,6 +33,10 @@
 # side wall (foam_case/README.md); such runs have their own work folder (LEVEL-side-damped)
 # and --into defaults to assets/flows/LEVEL[-held]-side-damped.
 #
+# --stabilised-turbulence on: the case keeps k-omega SST's turbulence at the free surface from
+# growing without bound (foam_case/README.md); such runs have their own work folder
+# (LEVEL[-side-damped]-stabilised) and --into defaults to assets/flows/LEVEL[-held]...-stabilised.
+#
 # S is the sample grid's spacing in m (the scene's [flow] sample_spacing_m; default 0.1 on
 # coarse, 0.05 on refined and medium, whose cells beside the hull are 1.25-2.5 cm).
 # DT is the CFD's fixed step (default 0.01 s; refined's 1.25 cm cells at the hull want
@@ -50,6 +55,7 @@ hold=0
 pose_from=
 write_interval=
 side_damping=off
+stabilised=off
 window=1
 runs=()
 while [ $# -gt 0 ]; do
@@ -62,6 +68,7 @@ while [ $# -gt 0 ]; do
     --pose-from) hold=1; pose_from=$(realpath "$2"); shift 2 ;;
     --write-interval) write_interval=$2; shift 2 ;;
     --side-damping) side_damping=$2; shift 2 ;;
+    --stabilised-turbulence) stabilised=$2; shift 2 ;;
     --window) window=$2; shift 2 ;;
     -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) runs+=("$1"); shift ;;
@@ -76,10 +83,13 @@ case "$mesh" in coarse|refined|medium) ;;
   *) echo "error: --mesh must be coarse, refined or medium, not '$mesh'" >&2; exit 1 ;; esac
 case "$side_damping" in on|off) ;;
   *) echo "error: --side-damping must be on or off, not '$side_damping'" >&2; exit 1 ;; esac
+case "$stabilised" in on|off) ;;
+  *) echo "error: --stabilised-turbulence must be on or off, not '$stabilised'" >&2; exit 1 ;; esac
 suffix=
 [ "$hold" = 0 ] || suffix=-held
 damped=
 [ "$side_damping" = off ] || damped=-side-damped
+[ "$stabilised" = off ] || damped=$damped-stabilised
 suffix=$suffix$damped
 into=${into:-assets/flows/$mesh$suffix}
 if [ -z "$spacing" ]; then
@@ -126,7 +136,8 @@ run_case() {
   PACKICE="$(realpath "$packice")" PACKICE_COUPLING_LIB=$lib "$work/case/Allrun" \
     --mesh "$mesh" --scene "$scene" \
     --speed "$speed" --end-time "$end" --dt "$dt" --np "$np" --out "$out" --timeout 600 \
-    --write-interval "${write_interval:-$end}" --side-damping "$side_damping" "${resume[@]}"
+    --write-interval "${write_interval:-$end}" --side-damping "$side_damping" \
+    --stabilised-turbulence "$stabilised" "${resume[@]}"
 }
 for run in "${runs[@]}"; do
   # packice names its files with the speed to 3 decimals (flow_U0.690.json).
