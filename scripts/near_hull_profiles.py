@@ -36,7 +36,7 @@ def internal_field(path, components):
     if not m:
         sys.exit(f"error: {path} has no nonuniform internalField")
     n, start = int(m.group(1)), m.end()
-    if b"format      binary" in raw[:1000] or b"format binary" in raw[:1000]:
+    if re.search(rb"format\s+binary", raw[:start]):
         values = np.frombuffer(raw[start:start + 8 * n * components], dtype="<f8")
     else:
         body = raw[start:].split(b")\n;", 1)[0].replace(b"(", b" ").replace(b")", b" ")
