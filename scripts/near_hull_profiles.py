@@ -81,6 +81,9 @@ def main():
     ap.add_argument("time")
     ap.add_argument("out", help="packice's output folder of the run")
     ap.add_argument("--speed", type=float, required=True)
+    ap.add_argument("--travel", type=float,
+                    help="the hull's travel at TIME, m, for a run whose time series is not "
+                         "written yet [read from OUT]")
     ap.add_argument("--png")
     a = ap.parse_args()
     case = pathlib.Path(a.case)
@@ -89,15 +92,19 @@ def main():
         sys.exit(f"error: {case} has no processor folders")
     parts = [processor_cells(case, p, a.time) for p in procs]
     cells = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
-    travel = travel_at(a.out, a.time)
+    travel = a.travel if a.travel is not None else travel_at(a.out, a.time)
     live = cells["type"] == 0  # calculated cells, not holes or interpolated fringes
     C = cells["C"]
     profiles = {}
     for xs in STATIONS_M:
         for off in (0.02, 0.09):
             y = HALF_BEAM_M + off
-            sel = live & (abs(C[:, 0] - xs - travel) < 0.02) & (abs(C[:, 1] - y) < 0.0125) \
-                & (C[:, 2] > -0.2) & (C[:, 2] < 0.05)
+            # The cells about the point: within 2 x 1.25 cm (refined), else 5 x 3 cm (coarse).
+            for dx, dy in ((0.02, 0.0125), (0.05, 0.03)):
+                sel = live & (abs(C[:, 0] - xs - travel) < dx) & (abs(C[:, 1] - y) < dy) \
+                    & (C[:, 2] > -0.2) & (C[:, 2] < 0.05)
+                if sel.any():
+                    break
             z = np.round(C[sel, 2], 3)
             levels = sorted(set(z))
             profiles[(xs, off)] = [
