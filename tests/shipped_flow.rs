@@ -99,12 +99,14 @@ fn the_refined_levels_recordings_fit_the_paper_ship_and_hold_its_flow() {
 #[test]
 fn the_held_recordings_are_averaged_a_hull_length_of_flow_after_the_ramp() {
     // Each level with the ship held at its settled sinkage and trim (docs/coupled.md, "The
-    // start's heave transient"), coarse also with the side's sloshing damped: each window
+    // start's heave transient"), coarse also with the side's sloshing damped and with the
+    // free surface's turbulence stabilised: each window
     // starts at least Lpp / U after the 0.5 s surge ramp, once the water has passed along the
     // whole hull.
     for (folder, step_m) in [
         ("coarse-held", 0.1),
         ("coarse-held-side-damped", 0.1),
+        ("coarse-held-stabilised", 0.1),
         ("refined-held", 0.05),
     ] {
         for r in fits_the_paper_ship(folder, step_m) {
