@@ -302,9 +302,14 @@ mod tests {
         v.iter().map(|s| s.to_string()).collect()
     }
 
+    /// The scene text `source` with `knob` at `value`, parsed.
+    fn applied(knob: Knob, source: &str, value: &str) -> toml::Table {
+        knob.apply(source, value).unwrap().parse().unwrap()
+    }
+
     /// The scene text `source` with the flow knob at `value`, parsed.
     fn flow_table(source: &str, value: &str) -> toml::Table {
-        Knob::Flow.apply(source, value).unwrap().parse().unwrap()
+        applied(Knob::Flow, source, value)
     }
 
     #[test]
@@ -389,18 +394,10 @@ mod tests {
     #[test]
     fn a_flow_part_is_set_in_the_recorded_flow_and_the_recording_is_its_reference() {
         let text = "[flow]\nmodel = \"recorded\"\npath = \"x\"\n";
-        let t: toml::Table = Knob::FlowVelocity
-            .apply(text, "potential")
-            .unwrap()
-            .parse()
-            .unwrap();
+        let t = applied(Knob::FlowVelocity, text, "potential");
         assert_eq!(t["flow"]["velocity"].as_str(), Some("potential"));
         assert_eq!(t["flow"]["path"].as_str(), Some("x"));
-        let t: toml::Table = Knob::FlowSurface
-            .apply(text, "recorded")
-            .unwrap()
-            .parse()
-            .unwrap();
+        let t = applied(Knob::FlowSurface, text, "recorded");
         assert_eq!(t["flow"]["surface"].as_str(), Some("recorded"));
         assert!(Knob::FlowSurface.value("still").is_err());
         for knob in [Knob::FlowVelocity, Knob::FlowSurface] {
