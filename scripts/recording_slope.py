@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """The free-surface slope a recording gives the floes along `packice flow-lines` lines, two
-ways: as packice takes it today (central differences of heights interpolated half a grid step
-either side, each interpolated over the corners in water with renormalised weights:
-`SampledField::surface_slope`), and from one-sided differences at the nodes (central where
-both neighbours are in water), interpolated the same way. Next to the hull, where a cell has
+ways: as packice took it before the nodal slope (central differences of heights interpolated
+half a grid step either side, each interpolated over the corners in water with renormalised
+weights), and from one-sided differences at the nodes (central where both neighbours are in
+water), interpolated the same way, as `SampledField::surface_slope` now takes it. Next to the hull, where a cell has
 corners without water, the first flattens the slope; the second keeps a planar surface's
 slope exactly. Prints the mean |slope| per line, and fore of x = 3.5 m.
 
@@ -54,7 +54,7 @@ class Recording:
     def height(self, x, y):
         return self.interpolate(self.z, x, abs(y) if self.mirrored else y)
 
-    def slope_today(self, x, y):
+    def slope_before(self, x, y):
         d = 0.5 * self.h
 
         def diff(a, b):
@@ -109,14 +109,14 @@ def main():
     a = ap.parse_args()
     rec = Recording(a.recording)
     rows = list(csv.DictReader(open(a.lines)))
-    print(f"{'line':<10} {'points':>6} {'today':>8} {'nodal':>8} {'fore today':>11} {'fore nodal':>11}")
+    print(f"{'line':<10} {'points':>6} {'before':>8} {'nodal':>8} {'fore before':>11} {'fore nodal':>11}")
     for line in dict.fromkeys(r["line"] for r in rows):
         pts = [(float(r["x_m"]), float(r["y_m"])) for r in rows if r["line"] == line]
-        today = [math.hypot(*rec.slope_today(x, y)) for x, y in pts]
+        before = [math.hypot(*rec.slope_before(x, y)) for x, y in pts]
         nodal = [math.hypot(*rec.slope_nodal(x, y)) for x, y in pts]
-        fore = [(p, q) for (x, _), p, q in zip(pts, today, nodal) if x > 3.5]
+        fore = [(p, q) for (x, _), p, q in zip(pts, before, nodal) if x > 3.5]
         mean = lambda v: sum(v) / len(v) if v else float("nan")  # noqa: E731
-        print(f"{line:<10} {len(pts):>6} {mean(today):>8.4f} {mean(nodal):>8.4f} "
+        print(f"{line:<10} {len(pts):>6} {mean(before):>8.4f} {mean(nodal):>8.4f} "
               f"{mean([p for p, _ in fore]):>11.4f} {mean([q for _, q in fore]):>11.4f}")
 
 

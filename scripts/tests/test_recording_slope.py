@@ -31,7 +31,7 @@ def test_a_planar_surface_keeps_its_slope_next_to_missing_nodes(tmp_path):
         gx, gy = r.slope_nodal(x, y)
         assert abs(gx - a) < 1e-12 and abs(gy - b) < 1e-12, (x, y)
     # Today's rule is exact away from the hole, and not next to it.
-    gx, gy = r.slope_today(0.15, 0.15)
+    gx, gy = r.slope_before(0.15, 0.15)
     assert abs(gx - a) < 1e-12 and abs(gy - b) < 1e-12
-    gx, gy = r.slope_today(0.42, 0.41)
+    gx, gy = r.slope_before(0.42, 0.41)
     assert abs(gx - a) > 1e-3 or abs(gy - b) > 1e-3

@@ -65,20 +65,71 @@ impl SampledField {
         })
     }
 
-    /// The free surface's slope (d eta/dx, d eta/dy) at (x, y): central differences of the
-    /// interpolated heights half a grid step either side (exact for a planar surface); a
-    /// component is 0 where either side has no sample.
+    /// The free surface's slope (d eta/dx, d eta/dy) at (x, y): the slope at each node
+    /// (a central difference where both neighbours along an axis are in water, one-sided
+    /// where one is, 0 where neither is) interpolated over the corners in water with their
+    /// weights renormalised, as [`SampledField::at`] interpolates the heights. A planar
+    /// surface's slope is exact everywhere, next to the hull too, where a cell has corners
+    /// without water; differencing interpolated heights there would flatten it (a point on
+    /// the hull's side has its height from the water corners only, so half the difference
+    /// sees a flat surface). `(0, 0)` where no corner is in water.
     pub fn surface_slope(&self, x: Real, y: Real) -> Vector2 {
-        let d = 0.5 * self.grid.step;
-        let eta = |x, y| self.at(x, y).map(|s| s.surface_z);
-        let diff = |a: Option<Real>, b: Option<Real>| match (a, b) {
-            (Some(a), Some(b)) => (b - a) / (2.0 * d),
-            _ => 0.0,
+        let (y, flip) = if self.mirrored && y < 0.0 {
+            (-y, true)
+        } else {
+            (y, false)
         };
-        Vector2::new(
-            diff(eta(x - d, y), eta(x + d, y)),
-            diff(eta(x, y - d), eta(x, y + d)),
-        )
+        let Some(corners) = self.grid.corners(x, y) else {
+            return Vector2::zeros();
+        };
+        let (mut slope, mut w) = (Vector2::zeros(), 0.0);
+        for (k, weight) in corners {
+            if let Some(s) = self.node_slope(k) {
+                slope += s * weight;
+                w += weight;
+            }
+        }
+        if w <= 0.0 {
+            return Vector2::zeros();
+        }
+        slope /= w;
+        if flip {
+            slope.y = -slope.y;
+        }
+        slope
+    }
+
+    /// The surface height at node (`i`, `j`) if it is in water (velocity and height both
+    /// sampled); off the grid none, except that a mirrored field's row below y = 0 is the
+    /// row at -y.
+    fn node_height(&self, i: isize, j: isize) -> Option<Real> {
+        let g = &self.grid;
+        let mut j = j;
+        if self.mirrored && g.y0 + j as Real * g.step < -1e-9 * g.step {
+            j = ((-(g.y0 + j as Real * g.step) - g.y0) / g.step).round() as isize;
+        }
+        if i < 0 || j < 0 || i >= g.nx as isize || j >= g.ny as isize {
+            return None;
+        }
+        let k = j as usize * g.nx + i as usize;
+        self.velocity[k].and(self.surface_z[k])
+    }
+
+    /// The slope at node `k` from its neighbours in water, or `None` if `k` is not.
+    fn node_slope(&self, k: usize) -> Option<Vector2> {
+        let (i, j) = ((k % self.grid.nx) as isize, (k / self.grid.nx) as isize);
+        let here = self.node_height(i, j)?;
+        let h = self.grid.step;
+        let along = |before: Option<Real>, after: Option<Real>| match (before, after) {
+            (Some(a), Some(b)) => (b - a) / (2.0 * h),
+            (None, Some(b)) => (b - here) / h,
+            (Some(a), None) => (here - a) / h,
+            (None, None) => 0.0,
+        };
+        Some(Vector2::new(
+            along(self.node_height(i - 1, j), self.node_height(i + 1, j)),
+            along(self.node_height(i, j - 1), self.node_height(i, j + 1)),
+        ))
     }
 }
 
@@ -433,6 +484,71 @@ mod tests {
         assert_eq!(a.velocity.y, -b.velocity.y);
         assert_eq!(a.surface_z, b.surface_z);
         assert_eq!(f.at(1.2, 0.0), None);
+    }
+
+    /// A planar surface eta = a x + b y on a grid whose nodes inside a "hull" (a block of
+    /// nodes) are missing.
+    fn planar_beside_missing_nodes(mirrored: bool, b: Real) -> SampledField {
+        let grid = ShipGrid::symmetric(0.0, 1.0, 0.5, 0.1);
+        let a = 0.02;
+        let hull = |x: Real, y: Real| (0.25..=0.65).contains(&x) && y.abs() <= 0.15;
+        let (velocity, surface_z) = (0..grid.len())
+            .map(|k| {
+                let (x, y) = grid.node(k);
+                let wet = !hull(x, y) && (!mirrored || y >= -1e-12);
+                (
+                    wet.then_some(Vector3::new(1.0, 0.0, 0.0)),
+                    wet.then_some(a * x + b * if mirrored { y.abs() } else { y }),
+                )
+            })
+            .unzip();
+        SampledField {
+            grid,
+            velocity,
+            surface_z,
+            mirrored,
+        }
+    }
+
+    #[test]
+    fn a_planar_surface_keeps_its_slope_next_to_missing_nodes() {
+        let f = planar_beside_missing_nodes(false, -0.01);
+        // Points in cells with one or two corners inside the hull, and in open water.
+        for (x, y) in [
+            (0.25, 0.17),
+            (0.45, 0.19),
+            (0.63, 0.12),
+            (0.65, -0.18),
+            (0.1, 0.4),
+        ] {
+            let s = f.surface_slope(x, y);
+            assert!(
+                (s - Vector2::new(0.02, -0.01)).norm() < 1e-12,
+                "({x}, {y}): {s}"
+            );
+        }
+        // Differencing the interpolated heights halves the slope beside the hull: the
+        // rule this replaced would fail here.
+        let d = 0.5 * f.grid.step;
+        let eta = |x: Real, y: Real| f.at(x, y).unwrap().surface_z;
+        let (x, y) = (0.45, 0.19);
+        let central = (eta(x, y + d) - eta(x, y - d)) / (2.0 * d);
+        assert!((central + 0.01).abs() > 1e-3, "{central}");
+        // Inside the hull, no water: no slope.
+        assert_eq!(f.surface_slope(0.45, 0.0), Vector2::zeros());
+    }
+
+    #[test]
+    fn a_mirrored_surface_has_no_cross_slope_on_the_centreline_and_a_mirrored_one_to_port() {
+        // eta = a x + b |y|: symmetric about y = 0, cross slope +b at y > 0, -b at y < 0.
+        let f = planar_beside_missing_nodes(true, 0.01);
+        let (s, p) = (f.surface_slope(0.15, 0.33), f.surface_slope(0.15, -0.33));
+        assert!((s - Vector2::new(0.02, 0.01)).norm() < 1e-12, "{s}");
+        assert!((p - Vector2::new(0.02, -0.01)).norm() < 1e-12, "{p}");
+        // On the centreline node, the mirror's neighbour across it gives a central
+        // difference of 0.
+        let c = f.surface_slope(0.1, 0.0);
+        assert!((c - Vector2::new(0.02, 0.0)).norm() < 1e-12, "{c}");
     }
 
     fn test_hull() -> RecordedHull {
