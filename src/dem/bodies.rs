@@ -209,37 +209,47 @@ pub fn drift(b: &mut BodySet, dt: Real, only: Option<&[u32]>) {
 pub fn free_rotation(q: Rotation, l: Vector3, inertia: Vector3, dt: Real) -> (Rotation, Vector3) {
     let mut lb = q.inverse_transform_vector(&l);
     let mut q = q.into_inner();
+    // The reciprocal moments once: the five sub-rotations and the angular velocity multiply
+    // by them (a division costs several multiplications' time, in the turns' serial chain).
+    let inverse = Vector3::new(1.0 / inertia.x, 1.0 / inertia.y, 1.0 / inertia.z);
     // One sub-rotation per axis (a constant, so that the code for each is straight-line).
     fn turn<const AXIS: usize>(
         q: &mut nalgebra::Quaternion<Real>,
         lb: &mut Vector3,
-        inertia: &Vector3,
+        inverse: &Vector3,
         tau_dt: Real,
     ) {
-        let phi = tau_dt * lb[AXIS] / inertia[AXIS];
+        let phi = tau_dt * lb[AXIS] * inverse[AXIS];
         if phi != 0.0 {
             rotate_about_body_axis::<AXIS>(q, lb, phi);
         }
     }
-    turn::<0>(&mut q, &mut lb, &inertia, 0.5 * dt);
-    turn::<1>(&mut q, &mut lb, &inertia, 0.5 * dt);
-    turn::<2>(&mut q, &mut lb, &inertia, dt);
-    turn::<1>(&mut q, &mut lb, &inertia, 0.5 * dt);
-    turn::<0>(&mut q, &mut lb, &inertia, 0.5 * dt);
+    turn::<0>(&mut q, &mut lb, &inverse, 0.5 * dt);
+    turn::<1>(&mut q, &mut lb, &inverse, 0.5 * dt);
+    turn::<2>(&mut q, &mut lb, &inverse, dt);
+    turn::<1>(&mut q, &mut lb, &inverse, 0.5 * dt);
+    turn::<0>(&mut q, &mut lb, &inverse, 0.5 * dt);
     let q = Rotation::new_normalize(q);
-    let w = q.transform_vector(&lb.component_div(&inertia));
+    let w = q.transform_vector(&lb.component_mul(&inverse));
     (q, w)
 }
 
 /// sin and cos of `x`: by their Taylor series below 1e-3 rad, where the first omitted terms
 /// (x^7 / 5040, x^8 / 40320) are far below the last bit (a step turns a floe by ~1e-5 rad, and
-/// libm's general path costs several times more); by libm above.
+/// libm's general path costs several times more); by libm above. The series' factors are
+/// multiplications by rounded reciprocals (a division by 6 is not one the compiler may
+/// replace, and four of them a turn held `free_rotation` at a sixth of a step); their
+/// rounding is 1e-17 of a term that is itself below 1e-7 of the result.
 fn small_angle_sin_cos(x: Real) -> (Real, Real) {
+    const SIXTH: Real = 1.0 / 6.0;
+    const TWENTIETH: Real = 1.0 / 20.0;
+    const TWELFTH: Real = 1.0 / 12.0;
+    const THIRTIETH: Real = 1.0 / 30.0;
     if x.abs() < 1e-3 {
         let x2 = x * x;
         (
-            x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0)),
-            1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0)),
+            x * (1.0 - x2 * SIXTH * (1.0 - x2 * TWENTIETH)),
+            1.0 - x2 * 0.5 * (1.0 - x2 * TWELFTH * (1.0 - x2 * THIRTIETH)),
         )
     } else {
         x.sin_cos()
