@@ -122,6 +122,16 @@ fn for_clipped_triangles(
             if poly.len == 0 {
                 break;
             }
+            // Most triangles lie wholly on one side: kept or dropped as they are, without a
+            // clip's copy (a clip of such a triangle gives the same corners).
+            let corners = poly.as_slice();
+            if corners.iter().all(|p| side(p) <= 0.0) {
+                continue;
+            }
+            if corners.iter().all(|p| side(p) > 0.0) {
+                poly.len = 0;
+                break;
+            }
             poly = clip(&poly, side);
         }
         let corners = poly.as_slice();

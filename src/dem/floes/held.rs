@@ -101,6 +101,30 @@ impl FloeSim {
         } else {
             Cow::Borrowed(&a.active_list)
         };
+        // At a step that holds the water's forces, with every floe's held force fresh and
+        // none coasting (the common case), only each floe's total is made: a slimmer collection than the one
+        // that carries the fresh parts (a few hundred bytes a floe, copied every step).
+        if !evaluate
+            && which
+                .iter()
+                .all(|&k| !stale[k as usize] && !coasting[k as usize])
+        {
+            let totals: Vec<(Vector3, Vector3)> = which
+                .par_iter()
+                .with_min_len(16)
+                .map(|&k| {
+                    let k = k as usize;
+                    let (mut force, torque) = contacts.floe_force(bodies, spheres, k);
+                    force += gravity * bodies.mass[k];
+                    (force + held[k].0, torque + held[k].1)
+                })
+                .collect();
+            for (&k, (f, t)) in which.iter().zip(totals) {
+                self.bodies.f[k as usize] = f;
+                self.bodies.t[k as usize] = t;
+            }
+            return;
+        }
         type Sum = (Vector3, Vector3, Option<(Vector3, Vector3, ExternalParts)>);
         let sums: Vec<Sum> = which
             .par_iter()
