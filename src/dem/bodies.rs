@@ -139,34 +139,6 @@ pub fn translational_energy(b: &BodySet, i: usize) -> Real {
     }
 }
 
-/// Half a kick: v += f/m dt_half (with the added mass, [`velocity_kick`]), L += t dt_half
-/// (only the bodies `only`, if given).
-pub fn kick(b: &mut BodySet, dt_half: Real, only: Option<&[u32]>) {
-    let (f, t, mass, added) = (&b.f, &b.t, &b.mass, &b.added_mass);
-    match only {
-        None => {
-            b.v.par_chunks_mut(CHUNK)
-                .zip(b.l.par_chunks_mut(CHUNK))
-                .enumerate()
-                .for_each(|(c, (v, l))| {
-                    for k in 0..v.len() {
-                        let i = c * CHUNK + k;
-                        v[k] += velocity_kick(mass, added, i, f[i], dt_half);
-                        l[k] += t[i] * dt_half;
-                    }
-                })
-        }
-        Some(list) => {
-            // A few flops a body: not worth a thread.
-            for &i in list {
-                let i = i as usize;
-                b.v[i] += velocity_kick(mass, added, i, f[i], dt_half);
-                b.l[i] += t[i] * dt_half;
-            }
-        }
-    }
-}
-
 /// The free flight of a step: translation at constant velocity and torque-free rotation by
 /// the symmetric principal-axis splitting; updates the world angular velocity (only the
 /// bodies `only`, ascending, if given).

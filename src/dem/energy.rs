@@ -118,64 +118,165 @@ impl EnergyTally {
         self.stiffening_j += r.stiffening_w * duration_s;
     }
 
-    /// Counts the work of a half kick `dt_half` long of the bodies `only` (all if `None`),
-    /// before it is made, from their forces (with `gravity`) and their external parts.
-    pub fn add_kick(
+    /// Makes the half kick `dt_half` of the bodies `only` (all if `None`; v += f/m dt_half
+    /// with the added mass, [`velocity_kick`], and L += t dt_half) and counts its work from
+    /// their forces (with `gravity`) and their external parts, in one pass over them. The
+    /// kick's mean velocities are v + dv/2 and L + dL/2, the same to the bit as a kick of
+    /// dt_half/2 (halving is exact), so the sums are those of counting first and kicking
+    /// after. Summed in fixed chunks, in order: the same sums on any number of threads.
+    pub fn kick(
         &mut self,
-        b: &BodySet,
+        b: &mut BodySet,
         dt_half: Real,
         only: Option<&[u32]>,
         gravity: Vector3,
         parts: &[ExternalParts],
     ) {
-        // Summed in fixed chunks, in order: the same sums on any number of threads.
-        fn chunk_sum(
-            b: &BodySet,
-            dt_half: Real,
-            gravity: Vector3,
-            parts: &[ExternalParts],
-            chunk: impl Iterator<Item = usize>,
-        ) -> [Real; 4] {
-            let mut sum = [0.0; 4];
-            for i in chunk {
-                let p = kick_power(b, i, dt_half, gravity, &parts[i]);
-                for (s, p) in sum.iter_mut().zip(p) {
-                    *s += p;
-                }
-            }
-            sum
-        }
-        let n = only.map_or(b.len(), |l| l.len());
-        let chunk = |c: usize| {
-            let range = c * KICK_CHUNK..((c + 1) * KICK_CHUNK).min(n);
-            match only {
-                Some(list) => chunk_sum(
-                    b,
-                    dt_half,
-                    gravity,
-                    parts,
-                    list[range].iter().map(|&i| i as usize),
-                ),
-                None => chunk_sum(b, dt_half, gravity, parts, range),
-            }
+        let BodySet {
+            v,
+            l,
+            f,
+            t,
+            q,
+            mass,
+            inertia,
+            added_mass,
+            ..
+        } = b;
+        let fixed = KickInputs {
+            f,
+            t,
+            q,
+            mass,
+            inertia,
+            added_mass,
+            dt_half,
+            gravity,
+            parts,
         };
+        let n = only.map_or(v.len(), |list| list.len());
         let chunks = n.div_ceil(KICK_CHUNK);
         // Threads only where there is enough work to share.
-        let sums: Vec<[Real; 4]> = if chunks >= 4 {
-            (0..chunks).into_par_iter().map(chunk).collect()
-        } else {
-            (0..chunks).map(chunk).collect()
+        let threaded = chunks >= 4;
+        let sums: Vec<[Real; 4]> = match only {
+            None => {
+                let chunk = |(c, (v, l)): (usize, (&mut [Vector3], &mut [Vector3]))| {
+                    let mut sum = [0.0; 4];
+                    for (k, (v, l)) in v.iter_mut().zip(l.iter_mut()).enumerate() {
+                        let (dv, dl, p) = fixed.at(c * KICK_CHUNK + k, *v, *l);
+                        *v += dv;
+                        *l += dl;
+                        add4(&mut sum, p);
+                    }
+                    sum
+                };
+                if threaded {
+                    v.par_chunks_mut(KICK_CHUNK)
+                        .zip(l.par_chunks_mut(KICK_CHUNK))
+                        .enumerate()
+                        .map(chunk)
+                        .collect()
+                } else {
+                    v.chunks_mut(KICK_CHUNK)
+                        .zip(l.chunks_mut(KICK_CHUNK))
+                        .enumerate()
+                        .map(chunk)
+                        .collect()
+                }
+            }
+            Some(list) if threaded => {
+                // The bodies of a list are scattered: their changes are made in parallel and
+                // applied after, in order.
+                type Chunk = ([Real; 4], Vec<(Vector3, Vector3)>);
+                let done: Vec<Chunk> = list
+                    .par_chunks(KICK_CHUNK)
+                    .map(|chunk| {
+                        let mut sum = [0.0; 4];
+                        let changes = chunk
+                            .iter()
+                            .map(|&i| {
+                                let i = i as usize;
+                                let (dv, dl, p) = fixed.at(i, v[i], l[i]);
+                                add4(&mut sum, p);
+                                (dv, dl)
+                            })
+                            .collect();
+                        (sum, changes)
+                    })
+                    .collect();
+                let changes = done.iter().flat_map(|(_, c)| c);
+                for (&i, (dv, dl)) in list.iter().zip(changes) {
+                    v[i as usize] += dv;
+                    l[i as usize] += dl;
+                }
+                done.into_iter().map(|(sum, _)| sum).collect()
+            }
+            Some(list) => list
+                .chunks(KICK_CHUNK)
+                .map(|chunk| {
+                    let mut sum = [0.0; 4];
+                    for &i in chunk {
+                        let i = i as usize;
+                        let (dv, dl, p) = fixed.at(i, v[i], l[i]);
+                        v[i] += dv;
+                        l[i] += dl;
+                        add4(&mut sum, p);
+                    }
+                    sum
+                })
+                .collect(),
         };
         let mut sum = [0.0; 4];
         for c in sums {
-            for (s, p) in sum.iter_mut().zip(c) {
-                *s += p;
-            }
+            add4(&mut sum, c);
         }
         self.kick_work_j += sum[0] * dt_half;
         self.gravity_buoyancy_work_j += sum[1] * dt_half;
         self.water_work_j += sum[2] * dt_half;
         self.pressure_work_j += sum[3] * dt_half;
+    }
+}
+
+/// `sum += p`, component by component.
+#[inline]
+fn add4(sum: &mut [Real; 4], p: [Real; 4]) {
+    for (s, p) in sum.iter_mut().zip(p) {
+        *s += p;
+    }
+}
+
+/// What a half kick reads besides the velocities it changes.
+struct KickInputs<'a> {
+    f: &'a [Vector3],
+    t: &'a [Vector3],
+    q: &'a [crate::math::Rotation],
+    mass: &'a [Real],
+    inertia: &'a [Vector3],
+    added_mass: &'a [Vector3],
+    dt_half: Real,
+    gravity: Vector3,
+    parts: &'a [ExternalParts],
+}
+
+impl KickInputs<'_> {
+    /// Body `i`'s velocity and angular momentum changes over the half kick, from `v` and
+    /// `l`, and its mean powers over it ([`mean_powers`]).
+    #[inline]
+    fn at(&self, i: usize, v: Vector3, l: Vector3) -> (Vector3, Vector3, [Real; 4]) {
+        let (f, t) = (self.f[i], self.t[i]);
+        let dv = velocity_kick(self.mass, self.added_mass, i, f, self.dt_half);
+        let dl = t * self.dt_half;
+        let p = mean_powers(
+            f,
+            t,
+            v + dv * 0.5,
+            l + dl * 0.5,
+            &self.q[i],
+            &self.inertia[i],
+            self.gravity * self.mass[i],
+            &self.parts[i],
+        );
+        (dv, dl, p)
     }
 }
 
@@ -193,14 +294,37 @@ pub fn kick_power(
     let (f, t) = (b.f[i], b.t[i]);
     let v_mid = b.v[i] + velocity_kick(&b.mass, &b.added_mass, i, f, 0.5 * dt_half);
     let l_mid = b.l[i] + t * (0.5 * dt_half);
-    let q = b.q[i];
-    let w_mid = q * q
-        .inverse_transform_vector(&l_mid)
-        .component_div(&b.inertia[i]);
+    mean_powers(
+        f,
+        t,
+        v_mid,
+        l_mid,
+        &b.q[i],
+        &b.inertia[i],
+        gravity * b.mass[i],
+        parts,
+    )
+}
+
+/// The powers of force `f` and torque `t` at the kick's mean velocity `v_mid` and angular
+/// momentum `l_mid` (of a body at orientation `q` with principal moments `inertia`): of them
+/// all, of `weight` and buoyancy, of the water's drag and damping, of its pressure gradient.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn mean_powers(
+    f: Vector3,
+    t: Vector3,
+    v_mid: Vector3,
+    l_mid: Vector3,
+    q: &crate::math::Rotation,
+    inertia: &Vector3,
+    weight: Vector3,
+    parts: &ExternalParts,
+) -> [Real; 4] {
+    let w_mid = q * q.inverse_transform_vector(&l_mid).component_div(inertia);
     [
         f.dot(&v_mid) + t.dot(&w_mid),
-        (gravity * b.mass[i] + parts.buoyancy_force).dot(&v_mid)
-            + parts.buoyancy_torque.dot(&w_mid),
+        (weight + parts.buoyancy_force).dot(&v_mid) + parts.buoyancy_torque.dot(&w_mid),
         parts.drag_force.dot(&v_mid) + parts.drag_torque.dot(&w_mid),
         parts.pressure_force.dot(&v_mid) + parts.pressure_torque.dot(&w_mid),
     ]
@@ -306,6 +430,108 @@ impl EnergyAudit {
             residual_j: residual,
             residual_fraction: if ship != 0.0 { residual / ship } else { 0.0 },
             residual_contacts_j: ship - damping - friction + stiffening - elastic - contact_work,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rotation;
+
+    /// `n` tumbling bodies with forces, torques, external parts and (if `added`) added masses
+    /// that differ from body to body.
+    fn bodies(n: usize, added: bool) -> (BodySet, Vec<ExternalParts>) {
+        let mut b = BodySet::default();
+        let mut parts = Vec::new();
+        for i in 0..n {
+            let s = i as Real;
+            let k = b.push(
+                Vector3::new(s, 0.5 * s, -0.01),
+                Rotation::from_euler_angles(0.1 * s, -0.07 * s, 0.3 + 0.01 * s),
+                Vector3::new(0.3 - 1e-3 * s, 0.1, 0.02 * (s * 0.7).sin()),
+                Vector3::new(0.2, -0.4 + 1e-3 * s, 1.1),
+                3.0 + 0.01 * s,
+                Vector3::new(0.2, 0.3 + 1e-4 * s, 0.45),
+            );
+            b.f[k] = Vector3::new((s * 1.3).sin(), (s * 0.4).cos(), -29.0 + 1e-2 * s);
+            b.t[k] = Vector3::new(0.01 * s.cos(), -0.02, 0.003 * s);
+            parts.push(ExternalParts {
+                buoyancy_force: Vector3::new(0.0, 0.0, 30.0 + 1e-3 * s),
+                drag_force: Vector3::new(-0.1 * s.sin(), 0.05, -0.2),
+                drag_torque: Vector3::new(1e-3, -2e-3 * s.cos(), 5e-4),
+                pressure_force: Vector3::new(0.3, -0.1 * s.cos(), 0.0),
+                ..Default::default()
+            });
+        }
+        if added {
+            b.added_mass = (0..n)
+                .map(|i| Vector3::new(0.4, 0.4, 1.5 + 1e-3 * i as Real))
+                .collect();
+        }
+        (b, parts)
+    }
+
+    /// The half kick counted first from the bodies' state, then made: the two-pass rule
+    /// that `EnergyTally::kick` does in one.
+    fn count_then_kick(
+        b: &mut BodySet,
+        dt_half: Real,
+        list: &[usize],
+        gravity: Vector3,
+        parts: &[ExternalParts],
+    ) -> [Real; 4] {
+        let mut chunk_sums = Vec::new();
+        for chunk in list.chunks(KICK_CHUNK) {
+            let mut sum = [0.0; 4];
+            for &i in chunk {
+                add4(&mut sum, kick_power(b, i, dt_half, gravity, &parts[i]));
+            }
+            chunk_sums.push(sum);
+        }
+        let mut sum = [0.0; 4];
+        for c in chunk_sums {
+            add4(&mut sum, c);
+        }
+        for &i in list {
+            b.v[i] += velocity_kick(&b.mass, &b.added_mass, i, b.f[i], dt_half);
+            b.l[i] += b.t[i] * dt_half;
+        }
+        sum
+    }
+
+    #[test]
+    fn the_one_pass_kick_counts_and_moves_as_counting_then_kicking_to_the_bit() {
+        let gravity = Vector3::new(0.0, 0.0, -9.81);
+        let dt_half = 1.3e-5;
+        // All bodies (serial and in threads), a short list and a long one (threads).
+        for (n, only) in [
+            (300, None),
+            (1100, None),
+            (
+                1100,
+                Some((0..1100).filter(|i| i % 7 != 3).collect::<Vec<u32>>()),
+            ),
+            (1100, Some((0..1100).step_by(5).collect::<Vec<u32>>())),
+        ] {
+            for added in [false, true] {
+                let (mut b, parts) = bodies(n, added);
+                let mut reference = b.clone();
+                let mut tally = EnergyTally::default();
+                tally.kick(&mut b, dt_half, only.as_deref(), gravity, &parts);
+                let list: Vec<usize> = match &only {
+                    Some(l) => l.iter().map(|&i| i as usize).collect(),
+                    None => (0..n).collect(),
+                };
+                let sum = count_then_kick(&mut reference, dt_half, &list, gravity, &parts);
+                assert_eq!(b.v, reference.v, "n {n}, list {}", only.is_some());
+                assert_eq!(b.l, reference.l);
+                assert_eq!(tally.kick_work_j, sum[0] * dt_half);
+                assert_eq!(tally.gravity_buoyancy_work_j, sum[1] * dt_half);
+                assert_eq!(tally.water_work_j, sum[2] * dt_half);
+                assert_eq!(tally.pressure_work_j, sum[3] * dt_half);
+                assert!(tally.kick_work_j != 0.0 && tally.pressure_work_j != 0.0);
+            }
         }
     }
 }

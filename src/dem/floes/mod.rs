@@ -53,7 +53,7 @@ use rayon::prelude::*;
 use self::contacts::FloeContacts;
 use self::held::HeldForces;
 use self::hull::HullContacts;
-use super::bodies::{BodySet, drift, kick};
+use super::bodies::{BodySet, drift};
 use super::counters::{Stage, StageSeconds};
 use super::energy::{EnergySnapshot, EnergyTally, StageRates, body_kinetic_energy};
 use super::hull_contact::{MeshCollider, MeshForces};
@@ -173,9 +173,13 @@ impl FloeSim {
         let dt = self.dt;
         let only = self.activity.only();
         self.energy.add_rates(0.5 * dt);
-        self.energy
-            .add_kick(&self.bodies, 0.5 * dt, only, self.gravity, &self.held.parts);
-        kick(&mut self.bodies, 0.5 * dt, only);
+        self.energy.kick(
+            &mut self.bodies,
+            0.5 * dt,
+            only,
+            self.gravity,
+            &self.held.parts,
+        );
         drift(&mut self.bodies, dt, only);
     }
 
@@ -248,9 +252,13 @@ impl FloeSim {
         let dt = self.dt;
         let only = self.activity.only();
         self.energy.add_rates(0.5 * dt);
-        self.energy
-            .add_kick(&self.bodies, 0.5 * dt, only, self.gravity, &self.held.parts);
-        kick(&mut self.bodies, 0.5 * dt, only);
+        self.energy.kick(
+            &mut self.bodies,
+            0.5 * dt,
+            only,
+            self.gravity,
+            &self.held.parts,
+        );
     }
 
     /// Neighbour-list builds so far.
