@@ -210,8 +210,8 @@ pub fn free_rotation(q: Rotation, l: Vector3, inertia: Vector3, dt: Real) -> (Ro
 /// (x^7 / 5040, x^8 / 40320) are far below the last bit (a step turns a floe by ~1e-5 rad, and
 /// libm's general path costs several times more); by libm above. The series' factors are
 /// multiplications by rounded reciprocals (a division by 6 is not one the compiler may
-/// replace, and four of them a turn held `free_rotation` at a sixth of a step); their
-/// rounding is 1e-17 of a term that is itself below 1e-7 of the result.
+/// replace by a multiplication); their rounding is 1e-17 of a term that is itself below 1e-7
+/// of the result, and the sine and cosine are those of the divisions to the bit on `quick`.
 fn small_angle_sin_cos(x: Real) -> (Real, Real) {
     const SIXTH: Real = 1.0 / 6.0;
     const TWENTIETH: Real = 1.0 / 20.0;

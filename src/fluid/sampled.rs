@@ -527,7 +527,8 @@ mod tests {
                 "({x}, {y}): {s}"
             );
         }
-        // Differencing the interpolated heights halves the slope beside the hull: the
+        // Differencing the interpolated heights flattens the slope beside the hull (to 0.4
+        // of it at this point, where two corners of the lower cell are inside): the
         // rule this replaced would fail here.
         let d = 0.5 * f.grid.step;
         let eta = |x: Real, y: Real| f.at(x, y).unwrap().surface_z;

@@ -102,8 +102,9 @@ impl FloeSim {
             Cow::Borrowed(&a.active_list)
         };
         // At a step that holds the water's forces, with every floe's held force fresh and
-        // none coasting (the common case), only each floe's total is made: a slimmer collection than the one
-        // that carries the fresh parts (a few hundred bytes a floe, copied every step).
+        // none coasting (the common case), only each floe's total is made: a slimmer
+        // collection than the one that carries the fresh parts (a few hundred bytes a floe,
+        // copied every step).
         if !evaluate
             && which
                 .iter()
