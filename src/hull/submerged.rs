@@ -124,11 +124,16 @@ fn for_clipped_triangles(
             }
             // Most triangles lie wholly on one side: kept or dropped as they are, without a
             // clip's copy (a clip of such a triangle gives the same corners).
-            let corners = poly.as_slice();
-            if corners.iter().all(|p| side(p) <= 0.0) {
+            let (mut inside, mut outside) = (0, 0);
+            for p in poly.as_slice() {
+                let s = side(p);
+                inside += usize::from(s <= 0.0);
+                outside += usize::from(s > 0.0);
+            }
+            if inside == poly.len {
                 continue;
             }
-            if corners.iter().all(|p| side(p) > 0.0) {
+            if outside == poly.len {
                 poly.len = 0;
                 break;
             }

@@ -92,6 +92,17 @@ impl FloeSim {
         let coasting = &a.coasting;
         let contacts = &self.contacts;
         let spheres = &self.spheres;
+        // Floe k's contact force and torque with its weight, and its external parts afresh.
+        let contacts_and_weight = |k: usize| {
+            let (force, torque) = contacts.floe_force(bodies, spheres, k);
+            (force + gravity * bodies.mass[k], torque)
+        };
+        let fresh_external = |k: usize| {
+            let (mut f, mut t) = (Vector3::zeros(), Vector3::zeros());
+            let mut parts = ExternalParts::default();
+            external.add_parts(bodies, k, time, &mut f, &mut t, &mut parts);
+            (f, t, parts)
+        };
         let which: Cow<'_, [u32]> = if evaluate && a.coasting_n > 0 {
             Cow::Owned(
                 (0..bodies.len() as u32)
@@ -115,8 +126,7 @@ impl FloeSim {
                 .with_min_len(16)
                 .map(|&k| {
                     let k = k as usize;
-                    let (mut force, torque) = contacts.floe_force(bodies, spheres, k);
-                    force += gravity * bodies.mass[k];
+                    let (force, torque) = contacts_and_weight(k);
                     (force + held[k].0, torque + held[k].1)
                 })
                 .collect();
@@ -133,19 +143,11 @@ impl FloeSim {
             .map(|&k| {
                 let k = k as usize;
                 if coasting[k] {
-                    let (mut f, mut t) = (Vector3::zeros(), Vector3::zeros());
-                    let mut parts = ExternalParts::default();
-                    external.add_parts(bodies, k, time, &mut f, &mut t, &mut parts);
+                    let (f, t, parts) = fresh_external(k);
                     return (f + gravity * bodies.mass[k], t, Some((f, t, parts)));
                 }
-                let (mut force, torque) = contacts.floe_force(bodies, spheres, k);
-                force += gravity * bodies.mass[k];
-                let fresh = (evaluate || stale[k]).then(|| {
-                    let (mut f, mut t) = (Vector3::zeros(), Vector3::zeros());
-                    let mut parts = ExternalParts::default();
-                    external.add_parts(bodies, k, time, &mut f, &mut t, &mut parts);
-                    (f, t, parts)
-                });
+                let (force, torque) = contacts_and_weight(k);
+                let fresh = (evaluate || stale[k]).then(|| fresh_external(k));
                 let (fe, te) = fresh.map_or(held[k], |(f, t, _)| (f, t));
                 (force + fe, torque + te, fresh)
             })

@@ -170,17 +170,8 @@ impl FloeSim {
 
     /// Stage 1: the first half kick and the drift of the active floes.
     fn kick_drift(&mut self) {
-        let dt = self.dt;
-        let only = self.activity.only();
-        self.energy.add_rates(0.5 * dt);
-        self.energy.kick(
-            &mut self.bodies,
-            0.5 * dt,
-            only,
-            self.gravity,
-            &self.held.parts,
-        );
-        drift(&mut self.bodies, dt, only);
+        self.half_kick();
+        drift(&mut self.bodies, self.dt, self.activity.only());
     }
 
     /// Stage 2: the contact model's neighbour-list check (only the floes that moved since the
@@ -249,13 +240,18 @@ impl FloeSim {
 
     /// Stage 4: the second half kick.
     fn kick_second_half(&mut self) {
-        let dt = self.dt;
-        let only = self.activity.only();
-        self.energy.add_rates(0.5 * dt);
+        self.half_kick();
+    }
+
+    /// A half kick of the active floes, with the energy audit's count of its work and of the
+    /// last force stage's contact rates over it.
+    fn half_kick(&mut self) {
+        let half = 0.5 * self.dt;
+        self.energy.add_rates(half);
         self.energy.kick(
             &mut self.bodies,
-            0.5 * dt,
-            only,
+            half,
+            self.activity.only(),
             self.gravity,
             &self.held.parts,
         );
