@@ -8,7 +8,8 @@
 # recordings"). On 2 cores about 15 minutes a speed on coarse.
 #
 #   scripts/record_flows.sh [--mesh LEVEL] [--np N] [--spacing S] [--into DIR]
-#                           [--hold | --pose-from DIR] [--write-interval W]
+#                           [--hold | --pose-from DIR | --pose HEAVE:PITCH]
+#                           [--write-interval W]
 #                           [--side-damping on|off] [--stabilised-turbulence on|off]
 #                           [--window S]
 #                           [SPEED:END_TIME[:DT] ...]
@@ -20,6 +21,10 @@
 # assets/flows/LEVEL-held). --pose-from DIR takes the settled pose from another level's work
 # folder instead (DIR/out_U<speed>/timeseries_U<speed>.csv, e.g. coarse's for refined: at
 # 1.304 m/s their free runs settle 0.3 mm and 0.25 mrad apart) and makes no free run here.
+# --pose HEAVE:PITCH holds the pose given (m, rad; docs/scenes.md's start_heave_m and
+# start_pitch_rad, e.g. -0.01022:0.00205, refined's fit at 1.304 m/s in docs/coupled.md) for
+# every speed asked, with no free run: for a level whose free run, or the one it would
+# borrow, is not on this machine.
 #
 # --write-interval W: the solver writes its fields every W s of CFD time (default: at the
 # end only), and packice saves its state at each write, so that a run stopped by a crash or
@@ -53,6 +58,7 @@ spacing=
 into=
 hold=0
 pose_from=
+pose_given=
 write_interval=
 side_damping=off
 stabilised=off
@@ -66,6 +72,7 @@ while [ $# -gt 0 ]; do
     --into) into=$2; shift 2 ;;
     --hold) hold=1; shift ;;
     --pose-from) hold=1; pose_from=$(realpath "$2"); shift 2 ;;
+    --pose) hold=1; pose_given=$2; shift 2 ;;
     --write-interval) write_interval=$2; shift 2 ;;
     --side-damping) side_damping=$2; shift 2 ;;
     --stabilised-turbulence) stabilised=$2; shift 2 ;;
@@ -74,6 +81,11 @@ while [ $# -gt 0 ]; do
     *) runs+=("$1"); shift ;;
   esac
 done
+if [ -n "$pose_given" ]; then
+  [ -z "$pose_from" ] || { echo "error: give --pose or --pose-from, not both" >&2; exit 1; }
+  [[ "$pose_given" =~ ^-?[0-9]+(\.[0-9]+)?(e-?[0-9]+)?:-?[0-9]+(\.[0-9]+)?(e-?[0-9]+)?$ ]] \
+    || { echo "error: --pose wants HEAVE_M:PITCH_RAD (e.g. -0.01022:0.00205), not '$pose_given'" >&2; exit 1; }
+fi
 [ ${#runs[@]} -gt 0 ] || runs=(1.304:3.0 0.997:3.5 0.690:4.2 0.537:3.5)
 # --into and PACKICE are taken from the caller's folder; the rest from the repository's.
 [ -z "$into" ] || into=$(realpath -m "$into")
@@ -164,16 +176,20 @@ for run in "${runs[@]}"; do
   [ -z "$pose_from" ] || out=$pose_from/out_U$speed
   # The free run: recorded as it was asked (its window and end time), or, for --hold, any
   # that finished (only its settled pose is used).
-  if ! recorded "$out" || { [ "$hold" = 0 ] && ! cmp -s "$scene" "$out/scene_given.toml"; }; then
+  if [ -z "$pose_given" ] && { ! recorded "$out" || { [ "$hold" = 0 ] && ! cmp -s "$scene" "$out/scene_given.toml"; }; }; then
     [ -z "$pose_from" ] || { echo "error: no free run in $out" >&2; exit 1; }
     echo "== $speed m/s to t = $end s (step $dt s), recorded from $record_after s ($(date -u +%T))"
     run_case "$out" "$scene"
   fi
   if [ "$hold" = 1 ]; then
-    # The free run's settled pose, held from the start.
-    pose=$(python3 scripts/settled_pose.py "$out/timeseries_U$speed.csv" | tail -1)
-    heave=$(sed -n 's/.*start_heave_m=\([^ ]*\).*/\1/p' <<<"$pose")
-    pitch=$(sed -n 's/.*start_pitch_rad=\([^ ]*\).*/\1/p' <<<"$pose")
+    # The free run's settled pose (or the one given), held from the start.
+    if [ -n "$pose_given" ]; then
+      heave=${pose_given%%:*} pitch=${pose_given#*:}
+    else
+      pose=$(python3 scripts/settled_pose.py "$out/timeseries_U$speed.csv" | tail -1)
+      heave=$(sed -n 's/.*start_heave_m=\([^ ]*\).*/\1/p' <<<"$pose")
+      pitch=$(sed -n 's/.*start_pitch_rad=\([^ ]*\).*/\1/p' <<<"$pose")
+    fi
     [ -n "$heave" ] && [ -n "$pitch" ] || { echo "error: no settled pose from $out" >&2; exit 1; }
     held_scene=$work/held_U$speed.toml
     sed -e "s/^start_bow_x_m = \(.*\)/start_bow_x_m = \1\nstart_heave_m = $heave\nstart_pitch_rad = $pitch/" \
