@@ -236,6 +236,64 @@ fn a_precision_target_ends_the_window_when_the_interval_is_narrow_enough() {
     assert!((last.t_s - end).abs() < 1e-9);
 }
 
+/// With a stretch of field fixed in advance, a speed averages the ice resistance while the
+/// bow sails it and ends at its end: the same samples as a run sailed to that moment without
+/// it (a run is causal), and the window's mean is theirs over the stretch. A stretch that
+/// starts before the whole hull is in the ice is refused.
+#[test]
+fn a_stretch_of_field_fixed_in_advance_is_the_window_and_ends_the_speed() {
+    let base =
+        common::short_ship_scene("small-stretch", 3, 1.0, 4.0, 0.4, "rounded_plate", "still");
+    // The ice from 2 m, the bow from 1.95 m, a 1.6 m hull: the whole hull is in the ice
+    // once the bow is at 3.6 m.
+    let text = format!("{base}\n[resistance]\nbow_stretch_m = [3.65, 4.0]\n");
+    let (run, _) = sail(&text, "small-stretch", 0.8, None);
+    let (from, to) = ((3.65 - 1.95) / 0.8, (4.0 - 1.95) / 0.8);
+    let (start, end) = run.window_s;
+    println!("window {start:.4}-{end:.4} s: {:?}", run.ice_resistance_n);
+    assert!(run.finished);
+    assert!(
+        (start - from).abs() < 1e-9 && (end - to).abs() < 1e-9,
+        "{:?}",
+        run.window_s
+    );
+    let last = run.samples.last().unwrap();
+    assert!((last.t_s - to).abs() <= run.dt_s, "ended at {} s", last.t_s);
+
+    let (cut, _) = sail(&base, "small-stretch", 0.8, Some(to));
+    assert_eq!(cut.samples.len(), run.samples.len());
+    for (a, b) in run.samples.iter().zip(&cut.samples) {
+        assert_eq!(
+            (a.t_s, a.ice_force_n, a.bow_x_m),
+            (b.t_s, b.ice_force_n, b.bow_x_m)
+        );
+    }
+    let over_stretch: Vec<f64> = cut
+        .samples
+        .iter()
+        .filter(|x| x.t_s >= from && x.t_s <= to)
+        .map(|x| -x.ice_force_n[0])
+        .collect();
+    let expected = packice::stats::block_average(&over_stretch).unwrap();
+    let got = run.ice_resistance_n.expect("a window");
+    assert_eq!((got.mean, got.ci95), (expected.mean, expected.ci95));
+    assert!(got.mean > 0.0, "{got:?}");
+
+    let early = format!("{base}\n[resistance]\nbow_stretch_m = [3.0, 4.0]\n");
+    let loaded = scene::parse(&early, scene::SceneOrigin::Builtin("small-stretch")).unwrap();
+    let s = &loaded.scene;
+    let hull = world::ship_hull(&loaded).unwrap().unwrap();
+    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
+    let prepared = Prepared::new(s, &hull, &field).unwrap();
+    let err = run_speed(s, &hull, &field, &prepared, 0.8, None)
+        .expect_err("a stretch before the whole hull is in the ice is refused")
+        .to_string();
+    assert!(
+        err.contains("resistance.bow_stretch_m") && err.contains("before the whole hull"),
+        "{err}"
+    );
+}
+
 #[test]
 fn a_seed_on_the_command_line_samples_another_field_and_names_its_folder() {
     let dir = tempfile::tempdir().unwrap();

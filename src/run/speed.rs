@@ -34,6 +34,10 @@ use crate::{Error, Result};
 /// The coasting margin (see [`crate::dem::coasting`]) as a fraction of the ice thickness.
 pub const COAST_MARGIN_FRACTION_OF_H: Real = 0.05;
 
+/// How far a stretch's start may lie before the bow's position with the whole hull in the
+/// ice, m (the hull's length is measured on its mesh).
+const STRETCH_TOLERANCE_M: Real = 1e-6;
+
 /// How an [`SpeedRunner::advance`] call ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Advance {
@@ -154,12 +158,30 @@ impl SpeedRunner {
         let ice_start = field.spec.area.min.x;
         let ice_end = field.spec.area.max.x;
         let length = hi.x - lo.x;
-        // Nothing after the bow has left the ice is needed.
-        let end_time = duration_s.unwrap_or((ice_end - start_bow) / speed);
-        // The window: the whole hull in the ice, until the bow leaves it.
+        // The window: the whole hull in the ice, until the bow leaves it, or the bow over
+        // the scene's stretch.
+        let (window_from, window_to) = match scene.resistance.bow_stretch_m {
+            Some([from, to]) => {
+                let whole_hull_in = ice_start + length;
+                if from.get() < whole_hull_in - STRETCH_TOLERANCE_M {
+                    return Err(Error::Setup(format!(
+                        "resistance.bow_stretch_m: the stretch starts at {} m, before the whole \
+                         hull ({length:.3} m) is in the ice (the bow at {whole_hull_in:.3} m)",
+                        from.get()
+                    )));
+                }
+                (from.get(), to.get())
+            }
+            None => (ice_start + length, ice_end),
+        };
+        // Nothing after the bow has left the ice (or the stretch) is needed.
+        let mut end_time = duration_s.unwrap_or((ice_end - start_bow) / speed);
+        if scene.resistance.bow_stretch_m.is_some() {
+            end_time = end_time.min((window_to - start_bow) / speed);
+        }
         let window = (
-            (ice_start + length - start_bow) / speed,
-            ((ice_end - start_bow) / speed).min(end_time),
+            (window_from - start_bow) / speed,
+            ((window_to - start_bow) / speed).min(end_time),
         );
         let precision = scene
             .resistance

@@ -395,7 +395,8 @@ pub struct PairMaterial {
 /// How the ice resistance is measured: over the window from the moment the whole hull is
 /// in the ice until the bow leaves it, or, with `target_ci95_fraction`, until the 95 %
 /// interval has narrowed to that fraction of the mean (looked at every 0.1 s of the window,
-/// once it spans `min_window_m`).
+/// once it spans `min_window_m`), or, with `bow_stretch_m`, while the bow sails a stretch of
+/// the field fixed in advance (the speed ends at its end).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Resistance {
@@ -404,6 +405,11 @@ pub struct Resistance {
     pub target_ci95_fraction: Option<OpenFraction>,
     /// The shortest window the rule may stop at, m sailed; absent: the ship's length.
     pub min_window_m: Option<Positive>,
+    /// The window as the bow's tank x from and to, m: every speed averages over the same
+    /// floes, and none stops on what its own resistance did (unlike the precision rule,
+    /// which it excludes). The whole hull must be in the ice at its start, the bow in the
+    /// ice at its end.
+    pub bow_stretch_m: Option<[NonNegative; 2]>,
 }
 
 /// Time stepping.

@@ -31,7 +31,40 @@ pub(super) fn first_problem(s: &Scene) -> Option<Problem> {
             ),
         );
     }
-    ice_problem(s).or_else(|| ship_problem(s))
+    ice_problem(s)
+        .or_else(|| ship_problem(s))
+        .or_else(|| resistance_problem(s))
+}
+
+fn resistance_problem(s: &Scene) -> Option<Problem> {
+    let [from, to] = s.resistance.bow_stretch_m?.map(|x| x.get());
+    let field = &s.ice.field;
+    let (ice_start, ice_end) = (
+        field.x_start_m.get(),
+        field.x_start_m.get() + field.length_m.get(),
+    );
+    if s.resistance.target_ci95_fraction.is_some() {
+        return problem(
+            "resistance.bow_stretch_m",
+            "a stretch fixed in advance and the precision rule (target_ci95_fraction) both \
+             end the window: give one",
+        );
+    }
+    if from >= to {
+        return problem(
+            "resistance.bow_stretch_m",
+            format!("the stretch must run forward: from {from} m to {to} m"),
+        );
+    }
+    if from < ice_start || to > ice_end {
+        return problem(
+            "resistance.bow_stretch_m",
+            format!(
+                "the stretch ({from}-{to} m) must lie in the ice field ({ice_start}-{ice_end} m)"
+            ),
+        );
+    }
+    None
 }
 
 fn ice_problem(s: &Scene) -> Option<Problem> {
