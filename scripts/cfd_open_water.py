@@ -46,7 +46,7 @@ def open_water(path, t_from=None, t_to=None):
     times = [float(r["t_s"]) for r in rows]
     t_to = times[-1] if t_to is None else t_to
     t_from = t_to - 1.0 if t_from is None else t_from
-    kept = [r for r, t in zip(rows, times) if t_from <= t <= t_to + 1e-9]
+    kept = [r for r, t in zip(rows, times) if t_from - 1e-9 <= t <= t_to + 1e-9]
     if len(kept) < 4:
         raise InputError(f"`{path}`: {len(kept)} CFD steps in {t_from}-{t_to} s, fewer than 4")
     pressure = [-float(r["fx_pressure_n"]) for r in kept]

@@ -61,7 +61,12 @@ def observed_order(d21, d32, r21, r32):
         a, b = r21 ** p - s, r32 ** p - s
         if a <= 0.0 or b <= 0.0:
             return None
-        new = abs(math.log(abs(d32 / d21)) + math.log(a / b)) / math.log(r21)
+        inner = math.log(abs(d32 / d21)) + math.log(a / b)
+        # Celik's absolute value makes every order positive; a negative inner value is a
+        # sequence whose changes grow on refinement: diverging, with no order.
+        if inner <= 0.0:
+            return None
+        new = inner / math.log(r21)
         if abs(new - p) < 1e-12:
             return new
         p = new
@@ -109,7 +114,9 @@ def trend(runs, levels):
     r21, r32 = h2 / h1, h3 / h2
     p = observed_order(d21, d32, r21, r32)
     if p is None or p <= 0.0:
-        out["note"] = "no positive order of convergence from these changes"
+        out["note"] = (f"the changes between the levels ({c32['mean_n']:+.2f} N, "
+                       f"{c21['mean_n']:+.2f} N) do not shrink on refinement: no positive "
+                       "order of convergence")
         return out
     f1 = rows[-1]["mean_n"]
     limit = f1 - d21 / (r21 ** p - 1.0)
@@ -137,6 +144,10 @@ def main(argv=None):
                 raise InputError(f"--level wants VALUE=H with H a cell size > 0 in m, not "
                                  f"{item!r}")
             levels.append((value, h))
+        sizes = [h for _, h in levels]
+        if len(set(sizes)) != len(sizes):
+            raise InputError(f"--level: two levels have the same cell size ({sizes}): the "
+                             "levels must differ in H")
         result = trend(read_runs(a.folders), levels)
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
@@ -144,7 +155,11 @@ def main(argv=None):
     if a.json:
         print(json.dumps(result, indent=1))
         return 0
-    fmt = lambda m, ci: "-" if m is None else f"{m:7.2f} ± {ci:5.2f}"  # noqa: E731
+    def fmt(m, ci):
+        if m is None:
+            return "-"
+        return f"{m:7.2f}" + ("" if ci is None else f" ± {ci:5.2f}")
+
     print(f"fields: {', '.join(map(str, result['seeds']))}")
     for r in result["levels"]:
         print(f"  h = {r['h_m']:.4f} m  {r['value']:<45} {fmt(r['mean_n'], r['ci95_n'])} N")

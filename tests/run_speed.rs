@@ -237,9 +237,11 @@ fn a_precision_target_ends_the_window_when_the_interval_is_narrow_enough() {
 }
 
 /// With a stretch of field fixed in advance, a speed averages the ice resistance while the
-/// bow sails it and ends at its end: the same samples as a run sailed to that moment without
-/// it (a run is causal), and the window's mean is theirs over the stretch. A stretch that
-/// starts before the whole hull is in the ice is refused.
+/// bow is on it, [from, to) by the bow's position (as `scripts/force_stats.py --bow` selects),
+/// and ends when the bow reaches its end: the same samples as a run sailed to that moment
+/// without it (a run is causal), and the window's mean is theirs on the stretch. A stretch
+/// that starts before the whole hull is in the ice, or a duration that ends before the bow
+/// reaches the stretch's end, is refused.
 #[test]
 fn a_stretch_of_field_fixed_in_advance_is_the_window_and_ends_the_speed() {
     let base =
@@ -248,49 +250,63 @@ fn a_stretch_of_field_fixed_in_advance_is_the_window_and_ends_the_speed() {
     // once the bow is at 3.6 m.
     let text = format!("{base}\n[resistance]\nbow_stretch_m = [3.65, 4.0]\n");
     let (run, _) = sail(&text, "small-stretch", 0.8, None);
-    let (from, to) = ((3.65 - 1.95) / 0.8, (4.0 - 1.95) / 0.8);
-    let (start, end) = run.window_s;
-    println!("window {start:.4}-{end:.4} s: {:?}", run.ice_resistance_n);
-    assert!(run.finished);
-    assert!(
-        (start - from).abs() < 1e-9 && (end - to).abs() < 1e-9,
-        "{:?}",
-        run.window_s
-    );
+    let on = |x: &packice::run::speed_record::Sample| x.bow_x_m >= 3.65 && x.bow_x_m < 4.0;
+    let first_on = run.samples.iter().find(|x| on(x)).unwrap();
     let last = run.samples.last().unwrap();
-    assert!((last.t_s - to).abs() <= run.dt_s, "ended at {} s", last.t_s);
+    println!(
+        "window {:.4}-{:.4} s, bow {:.4}-{:.4} m: {:?}",
+        run.window_s.0, run.window_s.1, first_on.bow_x_m, last.bow_x_m, run.ice_resistance_n
+    );
+    assert!(run.finished);
+    assert_eq!(run.window_s, (first_on.t_s, last.t_s));
+    // The last sample is the first with the bow at the stretch's end, a coupling interval
+    // (0.8 mm of sailing) past it at most.
+    assert!(
+        last.bow_x_m >= 4.0 && last.bow_x_m < 4.0 + 0.8 * 1e-3 + 1e-9,
+        "{last:?}"
+    );
+    let before = &run.samples[run.samples.len() - 2];
+    assert!(before.bow_x_m < 4.0);
 
-    let (cut, _) = sail(&base, "small-stretch", 0.8, Some(to));
-    assert_eq!(cut.samples.len(), run.samples.len());
+    let (cut, _) = sail(&base, "small-stretch", 0.8, Some(last.t_s));
+    assert!(cut.samples.len() >= run.samples.len());
     for (a, b) in run.samples.iter().zip(&cut.samples) {
         assert_eq!(
             (a.t_s, a.ice_force_n, a.bow_x_m),
             (b.t_s, b.ice_force_n, b.bow_x_m)
         );
     }
-    let over_stretch: Vec<f64> = cut
+    let on_stretch: Vec<f64> = cut
         .samples
         .iter()
-        .filter(|x| x.t_s >= from && x.t_s <= to)
+        .filter(|x| on(x))
         .map(|x| -x.ice_force_n[0])
         .collect();
-    let expected = packice::stats::block_average(&over_stretch).unwrap();
+    let expected = packice::stats::block_average(&on_stretch).unwrap();
     let got = run.ice_resistance_n.expect("a window");
     assert_eq!((got.mean, got.ci95), (expected.mean, expected.ci95));
     assert!(got.mean > 0.0, "{got:?}");
 
-    let early = format!("{base}\n[resistance]\nbow_stretch_m = [3.0, 4.0]\n");
-    let loaded = scene::parse(&early, scene::SceneOrigin::Builtin("small-stretch")).unwrap();
-    let s = &loaded.scene;
-    let hull = world::ship_hull(&loaded).unwrap().unwrap();
-    let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
-    let prepared = Prepared::new(s, &hull, &field).unwrap();
-    let err = run_speed(s, &hull, &field, &prepared, 0.8, None)
-        .expect_err("a stretch before the whole hull is in the ice is refused")
-        .to_string();
+    let refused = |extra: &str, duration: Option<f64>| {
+        let text = format!("{base}\n[resistance]\n{extra}\n");
+        let loaded = scene::parse(&text, scene::SceneOrigin::Builtin("small-stretch")).unwrap();
+        let s = &loaded.scene;
+        let hull = world::ship_hull(&loaded).unwrap().unwrap();
+        let field = ice_field::generate(&FieldSpec::from_scene(s), s.seed).unwrap();
+        let prepared = Prepared::new(s, &hull, &field).unwrap();
+        run_speed(s, &hull, &field, &prepared, 0.8, duration)
+            .expect_err("refused")
+            .to_string()
+    };
+    let early = refused("bow_stretch_m = [3.0, 4.0]", None);
     assert!(
-        err.contains("resistance.bow_stretch_m") && err.contains("before the whole hull"),
-        "{err}"
+        early.contains("resistance.bow_stretch_m") && early.contains("before the whole hull"),
+        "{early}"
+    );
+    let short = refused("bow_stretch_m = [3.65, 4.0]", Some(2.0));
+    assert!(
+        short.contains("ends before the bow reaches the stretch's end"),
+        "{short}"
     );
 }
 

@@ -77,9 +77,35 @@ def test_changes_of_opposite_sign_are_refused_as_oscillating(tmp_path, capsys):
     assert "differ in sign" in capsys.readouterr().out
 
 
+def test_changes_that_grow_on_refinement_are_refused_as_diverging(tmp_path):
+    # -1 N from the coarsest to the middle level, then -2 N to the finest, at a ratio of 2:
+    # Celik's absolute value alone would give an order of 1 and a limit.
+    write_study(tmp_path, {"coarse": 20.0, "medium": 19.0, "fine": 17.0})
+    out = mesh_trend.trend(mesh_trend.read_runs([tmp_path]),
+                           [("coarse", 0.05), ("medium", 0.025), ("fine", 0.0125)])
+    assert out["richardson"] is None
+    assert "do not shrink on refinement" in out["note"]
+
+
+def test_one_common_field_prints_the_note_rather_than_failing(tmp_path, capsys):
+    write_study(tmp_path, {"coarse": 20.0, "medium": 19.0, "fine": 17.0})
+    for f in (tmp_path / "results").glob("*seed[234].json"):
+        if "fine" in f.name:
+            f.unlink()
+    code = mesh_trend.main([str(tmp_path), "--level", "coarse=0.05", "--level", "medium=0.025",
+                            "--level", "fine=0.0125"])
+    assert code == 0
+    assert "on at least two common fields" in capsys.readouterr().out
+
+
 def test_a_malformed_level_is_refused_with_a_message(tmp_path):
     write_study(tmp_path, {"coarse": 20.0})
     out = subprocess.run([sys.executable, str(SCRIPTS / "mesh_trend.py"), str(tmp_path),
                           "--level", "coarse=big"], capture_output=True, text=True)
     assert out.returncode == 1
     assert "--level wants VALUE=H" in out.stderr
+    same = subprocess.run([sys.executable, str(SCRIPTS / "mesh_trend.py"), str(tmp_path),
+                           "--level", "coarse=0.05", "--level", "fine=0.05"],
+                          capture_output=True, text=True)
+    assert same.returncode == 1
+    assert "the same cell size" in same.stderr

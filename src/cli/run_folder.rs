@@ -115,8 +115,9 @@ pub fn write_resolved_scene(
          \n\
          These keys, where absent, have no one value: time.dt_s (the stable step, computed per\n\
          speed: see summary.json), time.duration_s (sail until the bow has left the ice),\n\
-         resistance.target_ci95_fraction (no precision rule), contact.hull_youngs_modulus_pa\n\
-         (a rigid hull).",
+         resistance.target_ci95_fraction (no precision rule), resistance.bow_stretch_m (the\n\
+         window from the whole hull in the ice until the bow leaves it),\n\
+         contact.hull_youngs_modulus_pa (a rigid hull).",
         env!("CARGO_PKG_VERSION"),
         loaded.origin
     );

@@ -65,6 +65,8 @@ pub struct SpeedRunner {
     bow_local_x: Real,
     g0: Vector3,
     window: (Real, Real),
+    /// The window as the bow's tank x, m, from (in) to (out), when the scene fixes a stretch.
+    stretch: Option<(Real, Real)>,
     precision: Option<PrecisionRule>,
     pub(super) steps: usize,
     sub: usize,
@@ -158,31 +160,39 @@ impl SpeedRunner {
         let ice_start = field.spec.area.min.x;
         let ice_end = field.spec.area.max.x;
         let length = hi.x - lo.x;
-        // The window: the whole hull in the ice, until the bow leaves it, or the bow over
-        // the scene's stretch.
-        let (window_from, window_to) = match scene.resistance.bow_stretch_m {
+        // Nothing after the bow has left the ice is needed.
+        let end_time = duration_s.unwrap_or((ice_end - start_bow) / speed);
+        // The window: the whole hull in the ice, until the bow leaves it (by the time at the
+        // prescribed speed), or the bow on the scene's stretch (by the bow's position, which
+        // holds in the coupled mode's ramp as well).
+        let window = (
+            (ice_start + length - start_bow) / speed,
+            ((ice_end - start_bow) / speed).min(end_time),
+        );
+        let stretch = match scene.resistance.bow_stretch_m {
             Some([from, to]) => {
+                let (from, to) = (from.get(), to.get());
                 let whole_hull_in = ice_start + length;
-                if from.get() < whole_hull_in - STRETCH_TOLERANCE_M {
+                if from < whole_hull_in - STRETCH_TOLERANCE_M {
                     return Err(Error::Setup(format!(
-                        "resistance.bow_stretch_m: the stretch starts at {} m, before the whole \
-                         hull ({length:.3} m) is in the ice (the bow at {whole_hull_in:.3} m)",
-                        from.get()
+                        "resistance.bow_stretch_m: the stretch starts at {from} m, before the \
+                         whole hull ({length:.3} m) is in the ice (the bow at {whole_hull_in:.3} m)"
                     )));
                 }
-                (from.get(), to.get())
+                let reached = (to - start_bow) / speed;
+                if let Some(d) = duration_s
+                    && d < reached
+                {
+                    return Err(Error::Setup(format!(
+                        "resistance.bow_stretch_m: a duration of {d} s ends before the bow \
+                         reaches the stretch's end ({to} m, at {reached:.3} s): give a longer \
+                         one, or none (the speed ends at the stretch's end)"
+                    )));
+                }
+                Some((from, to))
             }
-            None => (ice_start + length, ice_end),
+            None => None,
         };
-        // Nothing after the bow has left the ice (or the stretch) is needed.
-        let mut end_time = duration_s.unwrap_or((ice_end - start_bow) / speed);
-        if scene.resistance.bow_stretch_m.is_some() {
-            end_time = end_time.min((window_to - start_bow) / speed);
-        }
-        let window = (
-            (window_from - start_bow) / speed,
-            ((window_to - start_bow) / speed).min(end_time),
-        );
         let precision = scene
             .resistance
             .target_ci95_fraction
@@ -213,6 +223,7 @@ impl SpeedRunner {
                 resistance: Vec::new(),
                 max_overlap_m: 0.0,
                 window_closed_s: None,
+                window_opened_s: None,
                 wall_before_s: 0.0,
                 ship,
                 energy_start: Some(energy_start),
@@ -224,6 +235,7 @@ impl SpeedRunner {
             rho,
             bow_local_x: hi.x,
             window,
+            stretch,
             precision,
             sub,
             mass0,
@@ -367,7 +379,23 @@ impl SpeedRunner {
         let sim = &self.sim;
         let state = &p.ship;
         let t = sim.time;
-        if t >= self.window.0 && t <= self.window.1 {
+        let bow = self
+            .body
+            .to_tank(state, &Vector3::new(self.bow_local_x, 0.0, 0.0));
+        let in_window = match self.stretch {
+            // The bow on [from, to); its reaching `to` ends the window and the speed.
+            Some((from, to)) => {
+                if bow.x >= to {
+                    p.window_closed_s = Some(t);
+                }
+                bow.x >= from && bow.x < to
+            }
+            None => t >= self.window.0 && t <= self.window.1,
+        };
+        if in_window {
+            if p.resistance.is_empty() {
+                p.window_opened_s = Some(t);
+            }
             p.resistance.push(-f_mean.x);
             if let Some(rule) = &self.precision
                 && rule.met(t - self.window.0, &p.resistance, self.sub as Real * sim.dt)
@@ -375,9 +403,6 @@ impl SpeedRunner {
                 p.window_closed_s = Some(t);
             }
         }
-        let bow = self
-            .body
-            .to_tank(state, &Vector3::new(self.bow_local_x, 0.0, 0.0));
         p.samples.push(Sample {
             t_s: t,
             bow_x_m: bow.x,
@@ -483,7 +508,13 @@ impl SpeedRunner {
             speed_mps: self.speed_mps,
             ice_resistance_n: block_average(&p.resistance),
             samples: p.samples.clone(),
-            window_s: (self.window.0, p.window_closed_s.unwrap_or(self.window.1)),
+            window_s: match self.stretch {
+                Some(_) => (
+                    p.window_opened_s.unwrap_or(self.window.0),
+                    p.window_closed_s.unwrap_or(self.window.1),
+                ),
+                None => (self.window.0, p.window_closed_s.unwrap_or(self.window.1)),
+            },
             steps: p.step,
             dt_s: self.sim.dt,
             wall_s,

@@ -102,8 +102,13 @@ pub struct Progress {
     pub resistance: Vec<Real>,
     /// Largest sphere-hull overlap so far, m.
     pub max_overlap_m: Real,
-    /// When the precision rule ended the window (and the speed), s.
+    /// When the precision rule, or the bow's reaching the stretch's end, ended the window
+    /// (and the speed), s.
     pub window_closed_s: Option<Real>,
+    /// When the window's first sample was taken, s (read for a stretch, whose start is the
+    /// bow's position rather than a time).
+    #[serde(default)]
+    pub window_opened_s: Option<Real>,
     /// Wall time of the parts before this one, s.
     pub wall_before_s: Real,
     /// The ship.

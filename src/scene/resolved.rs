@@ -6,8 +6,9 @@
 //! the run derives from other values, and makes paths absolute. What it leaves absent is
 //! what has no single value or whose absence means something: `time.dt_s` (the stable step
 //! the run computes, per speed in `summary.json`), `time.duration_s` when the run sails until
-//! the bow has left the ice, `resistance.target_ci95_fraction` (no precision rule) and
-//! `contact.hull_youngs_modulus_pa` (a rigid hull).
+//! the bow has left the ice, `resistance.target_ci95_fraction` (no precision rule),
+//! `resistance.bow_stretch_m` (the window from the whole hull in the ice until the bow leaves
+//! it) and `contact.hull_youngs_modulus_pa` (a rigid hull).
 
 use std::path::{Path, PathBuf};
 
