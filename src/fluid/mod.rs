@@ -7,6 +7,7 @@
 //! still water, a uniform current, the potential flow around the hull, or values sampled by
 //! OpenFOAM.
 
+pub mod dawson;
 pub mod floe_forces;
 pub mod flow_lines;
 pub mod gap_fill;

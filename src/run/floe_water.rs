@@ -3,8 +3,11 @@
 
 use super::prepared::{Prepared, check_replay};
 use super::recordings::recording_source;
+use crate::fluid::dawson::{DawsonFlow, SurfaceDomain};
 use crate::fluid::hull_flow::HullFlow;
-use crate::fluid::{FlowField, FluidSample, SplitFlow, StillWater};
+use crate::fluid::sampled::ShipFrameFlow;
+use crate::fluid::ship_grid::ShipGrid;
+use crate::fluid::{FlowField, FluidSample, SplitFlow, StillWater, WAKE_FRACTION_OF_SHIP_SPEED};
 use crate::hull::ShipHull;
 use crate::hull::waterplane::WaterplaneSection;
 use crate::ice_field::IceField;
@@ -35,6 +38,7 @@ pub(super) fn flow_at_speed(
     Ok(match &scene.flow {
         Flow::Still | Flow::Openfoam(_) => Box::new(StillWater),
         Flow::Potential => Box::new(potential()?),
+        Flow::Dawson => Box::new(wave_making(hull, field, prepared, speed, start)?),
         Flow::Recorded {
             path,
             fill_gaps,
@@ -67,6 +71,47 @@ pub(super) fn flow_at_speed(
                 (FlowPart::Potential, FlowPart::Potential) => Box::new(potential()?),
             }
         }
+    })
+}
+
+/// The wave-making flow at `speed`, solved and sampled on a ship-frame grid at the floes'
+/// depth (the double body's table: 5 cm nodes, 1.5 m around the hull), for a ship whose frame
+/// origin starts at tank (x, y) `start`.
+fn wave_making(
+    hull: &ShipHull,
+    field: &IceField,
+    prepared: &Prepared,
+    speed: Real,
+    start: Vector2,
+) -> Result<ShipFrameFlow> {
+    let panels = prepared
+        .wetted_panels
+        .as_ref()
+        .ok_or_else(|| Error::Setup("the hull's panels were not prepared".into()))?;
+    let waterline = WaterplaneSection::new(&hull.mesh, hull.draft_m);
+    let (margin, step) = (1.5, 0.05);
+    let domain = SurfaceDomain {
+        aft_m: margin + 0.2,
+        ahead_m: margin + 0.2,
+        half_width_m: 0.5 * hull.beam_m + margin + 0.2,
+    };
+    let flow = DawsonFlow::solve(panels, &waterline, &domain, speed)?;
+    let depth = field.spec.water_sampling_depth_m();
+    let section = WaterplaneSection::new(&hull.mesh, hull.draft_m - depth);
+    let (lo, hi) = hull.mesh.bounds();
+    let grid = ShipGrid::covering(
+        lo.x - margin,
+        hi.x + margin,
+        0.0,
+        0.5 * hull.beam_m + margin,
+        step,
+    );
+    Ok(ShipFrameFlow {
+        field: flow.sampled_field(grid, depth, |x, y| section.contains(x, y)),
+        origin: start,
+        t0: 0.0,
+        velocity: Vector2::new(speed, 0.0),
+        wake_speed_mps: WAKE_FRACTION_OF_SHIP_SPEED * speed,
     })
 }
 

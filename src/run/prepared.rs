@@ -6,7 +6,7 @@ use std::sync::Arc;
 use super::recordings::{load_recordings, recording_at};
 use super::world;
 use crate::fluid::hull_flow::UnitFlowTable;
-use crate::fluid::panel::{PanelSolution, wetted_panels};
+use crate::fluid::panel::{Panel, PanelSolution, wetted_panels};
 use crate::fluid::sampled::{RecordedHull, Recording};
 use crate::hull::ShipHull;
 use crate::ice_field::IceField;
@@ -20,6 +20,9 @@ pub struct Prepared {
     pub unit_flow: Option<Arc<UnitFlowTable>>,
     /// The recorded flows, if the scene replays them.
     pub recordings: Vec<Recording>,
+    /// The hull's wetted panels, if the scene's flow is solved for each speed (the
+    /// wave-making flow).
+    pub wetted_panels: Option<Vec<Panel>>,
 }
 
 impl Prepared {
@@ -39,9 +42,14 @@ impl Prepared {
             Flow::Recorded { path, .. } => load_recordings(path.as_deref())?,
             _ => Vec::new(),
         };
+        let wetted_panels = match &scene.flow {
+            Flow::Dawson => Some(wetted_panels(&world::panel_mesh(hull)?, hull.draft_m)),
+            _ => None,
+        };
         Ok(Prepared {
             unit_flow,
             recordings,
+            wetted_panels,
         })
     }
 

@@ -16,6 +16,9 @@ pub enum Flow {
     /// Steady double-body potential flow around the hull.
     #[default]
     Potential,
+    /// Steady wave-making potential flow around the hull: Dawson's linearised free surface
+    /// about the double body (`fluid::dawson`), solved for each speed.
+    Dawson,
     /// Coupled to OpenFOAM over ZeroMQ (`packice serve`; see `coupling/PROTOCOL.md`).
     Openfoam(OpenfoamFlow),
     /// The flow a coupled run recorded (`packice serve` writes `flow_U<speed>.json`),
@@ -69,6 +72,7 @@ impl Flow {
         let model = match self {
             Flow::Still => "still water".to_owned(),
             Flow::Potential => "the double-body potential flow".to_owned(),
+            Flow::Dawson => "the wave-making potential flow (Dawson)".to_owned(),
             Flow::Openfoam(_) => "OpenFOAM's flow, coupled".to_owned(),
             Flow::Recorded { path: None, .. } => {
                 "the shipped CFD recordings (coarse mesh, open water)".to_owned()

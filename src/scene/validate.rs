@@ -239,9 +239,9 @@ fn ship_problem(s: &Scene) -> Option<Problem> {
 }
 
 /// A key of the scene text's `[flow]` table that its model does not take: the still water and
-/// the potential flow take none but `model` (the reader lets a model without keys pass any).
+/// the potential flows take none but `model` (the reader lets a model without keys pass any).
 pub(super) fn flow_key_problem(source: &toml::Table, flow: &Flow) -> Option<Problem> {
-    if !matches!(flow, Flow::Still | Flow::Potential) {
+    if !matches!(flow, Flow::Still | Flow::Potential | Flow::Dawson) {
         return None;
     }
     let table = source.get("flow")?.as_table()?;

@@ -153,7 +153,7 @@ impl Knob {
     /// in the file or folder PATH (e.g. another mesh level's).
     pub fn allowed_values(self) -> &'static [&'static str] {
         match self {
-            Knob::Flow => &["potential", "recorded", "still"],
+            Knob::Flow => &["potential", "recorded", "still", "dawson"],
             k => k.default_values(),
         }
     }
