@@ -58,17 +58,20 @@ pub(super) fn flow_at_speed(
                 let section = WaterplaneSection::new(&hull.mesh, hull.draft_m);
                 flow.field.fill_water_gaps(|x, y| section.contains(x, y));
             }
-            match (velocity, surface) {
-                (FlowPart::Recorded, FlowPart::Recorded) => Box::new(flow),
-                (FlowPart::Potential, FlowPart::Recorded) => Box::new(SplitFlow {
-                    velocity: potential()?,
-                    surface: flow,
-                }),
-                (FlowPart::Recorded, FlowPart::Potential) => Box::new(SplitFlow {
-                    velocity: flow,
-                    surface: potential()?,
-                }),
-                (FlowPart::Potential, FlowPart::Potential) => Box::new(potential()?),
+            let part = |p: FlowPart| -> Result<Box<dyn FlowField + Send>> {
+                Ok(match p {
+                    FlowPart::Recorded => Box::new(flow.clone()),
+                    FlowPart::Potential => Box::new(potential()?),
+                    FlowPart::Dawson => Box::new(wave_making(hull, field, prepared, speed, start)?),
+                })
+            };
+            if velocity == surface {
+                part(*velocity)?
+            } else {
+                Box::new(SplitFlow {
+                    velocity: BoxedFlow(part(*velocity)?),
+                    surface: BoxedFlow(part(*surface)?),
+                })
             }
         }
     })

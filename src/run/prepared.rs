@@ -43,7 +43,9 @@ impl Prepared {
             _ => Vec::new(),
         };
         let wetted_panels = match &scene.flow {
-            Flow::Dawson => Some(wetted_panels(&world::panel_mesh(hull)?, hull.draft_m)),
+            flow if flow.needs_wave_making() => {
+                Some(wetted_panels(&world::panel_mesh(hull)?, hull.draft_m))
+            }
             _ => None,
         };
         Ok(Prepared {

@@ -36,13 +36,15 @@ pub enum Flow {
         /// still water.
         #[serde(default = "default_true")]
         fill_gaps: bool,
-        /// Which flow gives the floes' water velocity: the recording's, or the double-body
-        /// potential flow's (to tell which part of the water moves a result).
+        /// Which flow gives the floes' water velocity: the recording's, the double-body
+        /// potential flow's or the wave-making flow's (to tell which part of the water moves
+        /// a result).
         #[serde(default, skip_serializing_if = "FlowPart::is_recorded")]
         velocity: FlowPart,
         /// Which flow gives the free surface and the pressure under it: the recording's
-        /// surface heights with their slope's pressure gradient (-g grad eta), or the double
-        /// body's rigid lid at the calm level with its own pressure gradient (Du/Dt).
+        /// surface heights with their slope's pressure gradient (-g grad eta), the double
+        /// body's rigid lid at the calm level with its own pressure gradient (Du/Dt), or the
+        /// wave-making flow's surface (its Bernoulli heights and their slope).
         #[serde(default, skip_serializing_if = "FlowPart::is_recorded")]
         surface: FlowPart,
     },
@@ -57,6 +59,8 @@ pub enum FlowPart {
     Recorded,
     /// The double-body potential flow's, as `model = "potential"` gives it.
     Potential,
+    /// The wave-making potential flow's, as `model = "dawson"` gives it.
+    Dawson,
 }
 
 impl FlowPart {
@@ -82,24 +86,29 @@ impl Flow {
         model + &self.parts_described()
     }
 
-    /// For a recorded flow that takes a part from the double body, which.
+    /// For a recorded flow that takes a part from another flow, which.
     fn parts_described(&self) -> String {
-        match self {
-            Flow::Recorded {
-                velocity, surface, ..
-            } => match (velocity, surface) {
-                (FlowPart::Recorded, FlowPart::Recorded) => String::new(),
-                (FlowPart::Potential, FlowPart::Recorded) => {
-                    ", with the double body's velocity".to_owned()
-                }
-                (FlowPart::Recorded, FlowPart::Potential) => {
-                    ", with the double body's level surface and pressure".to_owned()
-                }
-                (FlowPart::Potential, FlowPart::Potential) => {
-                    ", with the double body's velocity, level surface and pressure".to_owned()
-                }
-            },
-            _ => String::new(),
+        let Flow::Recorded {
+            velocity, surface, ..
+        } = self
+        else {
+            return String::new();
+        };
+        let from = |part: &FlowPart| match part {
+            FlowPart::Recorded => None,
+            FlowPart::Potential => Some("the double body's"),
+            FlowPart::Dawson => Some("the wave-making flow's"),
+        };
+        let surface_noun = match surface {
+            FlowPart::Potential => "level surface and pressure",
+            _ => "surface and pressure",
+        };
+        match (from(velocity), from(surface)) {
+            (None, None) => String::new(),
+            (Some(v), None) => format!(", with {v} velocity"),
+            (None, Some(s)) => format!(", with {s} {surface_noun}"),
+            (Some(v), Some(s)) if v == s => format!(", with {v} velocity, {surface_noun}"),
+            (Some(v), Some(s)) => format!(", with {v} velocity and {s} {surface_noun}"),
         }
     }
 
@@ -109,7 +118,18 @@ impl Flow {
             Flow::Potential => true,
             Flow::Recorded {
                 velocity, surface, ..
-            } => !velocity.is_recorded() || !surface.is_recorded(),
+            } => [velocity, surface].contains(&&FlowPart::Potential),
+            _ => false,
+        }
+    }
+
+    /// Whether its water needs the wave-making potential flow.
+    pub fn needs_wave_making(&self) -> bool {
+        match self {
+            Flow::Dawson => true,
+            Flow::Recorded {
+                velocity, surface, ..
+            } => [velocity, surface].contains(&&FlowPart::Dawson),
             _ => false,
         }
     }
@@ -226,4 +246,45 @@ fn default_record_after() -> NonNegative {
     // NOTE: on the coarse case at 1.304 m/s the impulsive start's transient (-80 N on the
     // half hull at 0.4 s) has decayed by 2 s (docs/coupled.md).
     NonNegative::new(2.0).expect("constant")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parts(velocity: FlowPart, surface: FlowPart) -> Flow {
+        Flow::Recorded {
+            path: Some("x".into()),
+            fill_gaps: true,
+            velocity,
+            surface,
+        }
+    }
+
+    #[test]
+    fn a_recorded_flow_names_the_parts_it_takes_from_other_flows_and_needs_them() {
+        use FlowPart::*;
+        let whole = parts(Recorded, Recorded);
+        assert_eq!(whole.describe(), "the flow recorded in x");
+        assert!(!whole.needs_potential() && !whole.needs_wave_making());
+        let lid = parts(Recorded, Potential);
+        assert!(
+            lid.describe()
+                .ends_with(", with the double body's level surface and pressure")
+        );
+        assert!(lid.needs_potential() && !lid.needs_wave_making());
+        let waves = parts(Recorded, Dawson);
+        assert!(
+            waves
+                .describe()
+                .ends_with(", with the wave-making flow's surface and pressure")
+        );
+        assert!(!waves.needs_potential() && waves.needs_wave_making());
+        let mixed = parts(Potential, Dawson);
+        assert!(mixed.describe().ends_with(
+            ", with the double body's velocity and the wave-making flow's surface and pressure"
+        ));
+        assert!(mixed.needs_potential() && mixed.needs_wave_making());
+        assert!(Flow::Dawson.needs_wave_making() && !Flow::Potential.needs_wave_making());
+    }
 }

@@ -149,11 +149,13 @@ impl Knob {
 
     /// The values a named knob takes: its defaults and, for the flow, `recorded` (with no
     /// path: the CFD recordings shipped with packice, which fit the paper's hull only, so it
-    /// is tried only when asked for); the flow also takes `recorded:PATH`, the recordings
-    /// in the file or folder PATH (e.g. another mesh level's).
+    /// is tried only when asked for) and `dawson` (the wave-making flow, 10-30 s a speed to
+    /// solve); the flow also takes `recorded:PATH`, the recordings in the file or folder PATH
+    /// (e.g. another mesh level's); a recorded flow's parts also take `dawson`.
     pub fn allowed_values(self) -> &'static [&'static str] {
         match self {
             Knob::Flow => &["potential", "recorded", "still", "dawson"],
+            Knob::FlowVelocity | Knob::FlowSurface => &["recorded", "potential", "dawson"],
             k => k.default_values(),
         }
     }
@@ -400,6 +402,8 @@ mod tests {
         let t = applied(Knob::FlowSurface, text, "recorded");
         assert_eq!(t["flow"]["surface"].as_str(), Some("recorded"));
         assert!(Knob::FlowSurface.value("still").is_err());
+        let t = applied(Knob::FlowSurface, text, "dawson");
+        assert_eq!(t["flow"]["surface"].as_str(), Some("dawson"));
         for knob in [Knob::FlowVelocity, Knob::FlowSurface] {
             let values = strings(knob.default_values());
             assert_eq!(values[knob.reference(&values, None).unwrap()], "recorded");
