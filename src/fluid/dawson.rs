@@ -85,7 +85,8 @@ struct SurfacePanels {
     cells: Vec<[Panel; 2]>,
     /// Each cell's centre, just below the surface.
     centres: Vec<Vector3>,
-    /// The unit tangent of each cell's line, downstream (towards -x), in the plane.
+    /// The direction l of each cell's derivative, downstream, in the plane: its line's
+    /// tangent, until [`DawsonFlow::solve`] puts the double body's streamline in its place.
     tangents: Vec<Vector3>,
     /// Arc length of each cell's centre along its line, growing downstream, m.
     arc: Vec<Real>,
