@@ -205,7 +205,7 @@ fn load_run_scene(manifest: &RunManifest) -> Result<scene::LoadedScene> {
     if matches!(s.flow, scene::Flow::Openfoam(_)) {
         bail!(
             "{}: flow model `openfoam` runs coupled to OpenFOAM: `packice serve` (started by \
-             foam_case/Allrun); `packice run` takes `still`, `potential` or `recorded`",
+             foam_case/Allrun); `packice run` takes `still`, `potential`, `dawson` or `recorded`",
             loaded.origin
         );
     }

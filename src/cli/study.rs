@@ -35,15 +35,16 @@ pub struct Args {
     /// The setting varied: dt (time.dt_safety_factor; default values 0.1,0.2,0.4),
     /// floe_model (ice.floe_model; composite,rounded_plate), sphere_spacing
     /// (ice.composite_sphere_spacing; 0.5,1.0), field_length (ice.field.length_m; 6,9,12),
-    /// flow (flow.model; potential,still; also recorded: a recorded scene's own recordings,
-    /// else the CFD recordings shipped with packice, for the paper's hull; and
-    /// recorded:PATH, the recordings in the file or folder PATH, e.g. another mesh level's),
+    /// flow (flow.model; potential,still; also dawson, the wave-making flow; recorded: a
+    /// recorded scene's own recordings, else the CFD recordings shipped with packice, for the
+    /// paper's hull; and recorded:PATH, the recordings in the file or folder PATH, e.g.
+    /// another mesh level's),
     /// region (time.region_of_influence; off,on),
     /// pressure_gradient (ice.hydrodynamics.pressure_gradient; off,on), added_mass
     /// (ice.hydrodynamics.added_mass; off,on), fill_gaps (flow.fill_gaps of a recorded
     /// scene, e.g. quick-cfd; off,on), flow_velocity and flow_surface (flow.velocity and
     /// flow.surface of a recorded scene: that part of the water from the recording or from
-    /// the double body; recorded,potential).
+    /// the double body; recorded,potential; also dawson, the wave-making flow's).
     #[arg(long, value_parser = parse_knob)]
     knob: Knob,
     /// The values tried [default: the knob's, above].
