@@ -48,6 +48,10 @@ fn as_gravity_grows_the_wave_making_flow_becomes_the_double_body() {
             let p = Vector3::new(x, half + off, -DEPTH);
             let gap = (flow.velocity(&p) - double_body.velocity(&p) * SPEED).norm();
             worst = worst.max(gap / SPEED);
+            // Its surface is the lid's: Bernoulli's height in this gravity, U^2 / (2 g) at
+            // the most, is micrometres (in Earth's it would be centimetres).
+            let height = flow.bernoulli_height(&p);
+            assert!(height.abs() < SPEED * SPEED / 1e6, "{height} m at {p:?}");
         }
     }
     let ahead = Vector3::new(hi.x + 0.3, 0.0, -DEPTH);

@@ -277,6 +277,8 @@ pub struct DawsonFlow {
     pub surface_panels: usize,
     /// Hull panels on y > 0 (the first `sources`).
     pub hull_panels: usize,
+    /// The acceleration of gravity the flow was solved in, m/s^2.
+    pub gravity_mps2: Real,
 }
 
 impl DawsonFlow {
@@ -358,75 +360,95 @@ impl DawsonFlow {
             .unzip();
         surface.tangents = tangents;
 
+        // The system's rows, filled in place in one row-major buffer (read back as its
+        // transpose, then turned): n^2 reals and no other table of that size.
+        let mut buffer = vec![0.0; n * n];
+        let (hull_rows, surface_rows) = buffer.split_at_mut(hull_panels * n);
+
         // Rows of the hull: the mean normal velocity over each panel, induced = U n_x.
-        let mut rows: Vec<Vec<Real>> = starboard
-            .par_iter()
+        hull_rows
+            .par_chunks_mut(n)
+            .zip(&starboard)
             .enumerate()
-            .map(|(i, panel)| {
+            .for_each(|(i, (row, panel))| {
                 let [a, b, c] = panel.corners;
                 let points = [
                     (4.0 * a + b + c) / 6.0,
                     (a + 4.0 * b + c) / 6.0,
                     (a + b + 4.0 * c) / 6.0,
                 ];
-                (0..n)
-                    .map(|k| {
-                        let v: Vector3 = if k == i {
-                            // The panel's own limit on the water's side, plus its images.
-                            let images = Source {
-                                triangles: sources[k].triangles[1..].to_vec(),
-                            };
-                            panel.normal * 0.5
-                                + points.iter().map(|p| images.velocity(p)).sum::<Vector3>() / 3.0
-                        } else {
-                            points
-                                .iter()
-                                .map(|p| sources[k].velocity(p))
-                                .sum::<Vector3>()
-                                / 3.0
+                for (k, r) in row.iter_mut().enumerate() {
+                    let v: Vector3 = if k == i {
+                        // The panel's own limit on the water's side, plus its images.
+                        let images = Source {
+                            triangles: sources[k].triangles[1..].to_vec(),
                         };
-                        v.dot(&panel.normal)
-                    })
-                    .collect()
-            })
-            .collect();
+                        panel.normal * 0.5
+                            + points.iter().map(|p| images.velocity(p)).sum::<Vector3>() / 3.0
+                    } else {
+                        points
+                            .iter()
+                            .map(|p| sources[k].velocity(p))
+                            .sum::<Vector3>()
+                            / 3.0
+                    };
+                    *r = v.dot(&panel.normal);
+                }
+            });
         let mut rhs: Vec<Real> = starboard.iter().map(|p| speed_mps * p.normal.x).collect();
 
         // Rows of the surface: (Phi_l^2 phi_l)_l + g phi_z = 2 Phi_l^2 Phi_ll, with phi_l =
-        // t . (-U x + sum sigma_k v_k).
-        let at_centres: Vec<Vec<Vector3>> = surface
-            .centres
-            .par_iter()
-            .map(|c| sources.iter().map(|s| s.velocity(c)).collect())
-            .collect();
-        let surface_rows: Vec<(Vec<Real>, Real)> = (0..surface_panels)
-            .into_par_iter()
-            .map(|i| {
-                let stencil = surface.upstream_difference(i);
-                let mut row: Vec<Real> = at_centres[i].iter().map(|v| g * v.z).collect();
-                let (mut known, mut phi_ll) = (0.0, 0.0);
-                for &(m, w) in &stencil {
-                    let Some(m) = m else {
-                        // Undisturbed water ahead: Phi_l = phi_l = U.
-                        known += w * speed_mps.powi(3);
-                        phi_ll += w * speed_mps;
-                        continue;
-                    };
-                    let (t, q2) = (surface.tangents[m], phi_l[m] * phi_l[m]);
-                    for (r, v) in row.iter_mut().zip(&at_centres[m]) {
-                        *r += w * q2 * t.dot(v);
+        // t . (-U x + sum sigma_k v_k). A cell's stencil lies on its own line, so each line's
+        // rows need the sources' velocities at that line's centres only.
+        let nx = surface.nx;
+        let surface_rhs: Vec<Vec<Real>> = surface_rows
+            .par_chunks_mut(nx * n)
+            .enumerate()
+            .map(|(j, line_rows)| {
+                let line = j * nx..(j + 1) * nx;
+                // Per cell of the line: each source's phi_z and phi_l at its centre.
+                let (phi_z, along): (Vec<Vec<Real>>, Vec<Vec<Real>>) = line
+                    .clone()
+                    .map(|m| {
+                        let (c, t) = (surface.centres[m], surface.tangents[m]);
+                        sources
+                            .iter()
+                            .map(|s| {
+                                let v = s.velocity(&c);
+                                (v.z, t.dot(&v))
+                            })
+                            .unzip()
+                    })
+                    .unzip();
+                line.map(|k| {
+                    let i = k - j * nx;
+                    let row = &mut line_rows[i * n..(i + 1) * n];
+                    for (r, vz) in row.iter_mut().zip(&phi_z[i]) {
+                        *r = g * vz;
                     }
-                    known += w * q2 * (-speed_mps * t.x);
-                    phi_ll += w * phi_l[m];
-                }
-                (row, 2.0 * phi_l[i] * phi_l[i] * phi_ll - known)
+                    let (mut known, mut phi_ll) = (0.0, 0.0);
+                    for (m, w) in surface.upstream_difference(k) {
+                        let Some(m) = m else {
+                            // Undisturbed water ahead: Phi_l = phi_l = U.
+                            known += w * speed_mps.powi(3);
+                            phi_ll += w * speed_mps;
+                            continue;
+                        };
+                        let (t, q2) = (surface.tangents[m], phi_l[m] * phi_l[m]);
+                        for (r, v) in row.iter_mut().zip(&along[m - j * nx]) {
+                            *r += w * q2 * v;
+                        }
+                        known += w * q2 * (-speed_mps * t.x);
+                        phi_ll += w * phi_l[m];
+                    }
+                    2.0 * phi_l[k] * phi_l[k] * phi_ll - known
+                })
+                .collect()
             })
             .collect();
-        for (row, r) in surface_rows {
-            rows.push(row);
-            rhs.push(r);
-        }
-        let a = DMatrix::from_fn(n, n, |i, j| rows[i][j]);
+        rhs.extend(surface_rhs.into_iter().flatten());
+        let mut a = DMatrix::from_vec(n, n, buffer);
+        a.transpose_mut();
         let sigma = a.lu().solve(&DVector::from_vec(rhs)).ok_or_else(|| {
             Error::Setup("the wave-making flow's panel system is singular".into())
         })?;
@@ -436,6 +458,7 @@ impl DawsonFlow {
             sigma: sigma.iter().copied().collect(),
             surface_panels,
             hull_panels,
+            gravity_mps2: g,
         })
     }
 
@@ -452,9 +475,15 @@ impl DawsonFlow {
     /// The surface height above the calm level from Bernoulli's equation with the water's
     /// velocity at `p`, m.
     pub fn bernoulli_height(&self, p: &Vector3) -> Real {
+        self.height_under(&self.velocity(p))
+    }
+
+    /// The surface height above the calm level over water moving at `velocity` (tank frame):
+    /// Bernoulli's equation in the ship's frame, eta = (U^2 - |w|^2) / (2 g), m.
+    fn height_under(&self, velocity: &Vector3) -> Real {
         let u = self.speed_mps;
-        let w = self.velocity(p) - Vector3::x() * u;
-        (u * u - w.norm_squared()) / (2.0 * GRAVITY_MPS2)
+        let w = velocity - Vector3::x() * u;
+        (u * u - w.norm_squared()) / (2.0 * self.gravity_mps2)
     }
 
     /// The flow on the nodes of `grid` at y >= 0 (`grid` should have a row at y = 0) at
@@ -475,9 +504,7 @@ impl DawsonFlow {
                 }
                 let p = Vector3::new(x, y, -depth_m);
                 let v = self.velocity(&p);
-                let w = v - Vector3::x() * self.speed_mps;
-                let u = self.speed_mps;
-                Some((v, (u * u - w.norm_squared()) / (2.0 * GRAVITY_MPS2)))
+                Some((v, self.height_under(&v)))
             })
             .collect();
         SampledField {
