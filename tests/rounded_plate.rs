@@ -11,7 +11,10 @@
 //!   0.026 m/s, with spins of -0.85/-2.38 against -3.54/-3.81 rad/s (measured; 19 % and 27 % of
 //!   the impact speed). That difference of the models is stated here, not hidden; both keep
 //!   the same share of the kinetic energy (0.683 and 0.686, asserted within 0.05);
-//! - runs are bit-identical on 1 and 2 threads.
+//! - runs are bit-identical on 1 and 2 threads;
+//! - with no walls and no gravity, a field of colliding plates keeps its linear and angular
+//!   momentum to round-off (each pair's force is one force, applied to both floes reversed)
+//!   and loses kinetic energy.
 
 mod common;
 use common::*;
@@ -261,4 +264,55 @@ fn plates_run_bit_identically_on_one_and_two_threads() {
         })
     };
     assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn colliding_plates_keep_their_momentum_and_lose_energy() {
+    let mut b = FloeSimBuilder::new().model(FloeModel::RoundedPlate);
+    for k in 0..60 {
+        let (i, j) = (k % 10, k / 10);
+        let x = Vector3::new(-0.8 + 0.16 * i as Real, -0.5 + 0.16 * j as Real, 0.0);
+        let v = Vector3::new(
+            ((k * 7) % 5) as Real * 0.5 - 1.0,
+            ((k * 3) % 5) as Real * 0.5 - 1.0,
+            0.0,
+        );
+        b.floe(
+            x,
+            Rotation::from_axis_angle(&Vector3::z_axis(), 0.3 * k as Real),
+            v,
+            Vector3::new(0.0, 0.0, 2.0 * (k % 3) as Real - 2.0),
+            Vector3::new(0.1, 0.075, 0.02),
+            917.0,
+        );
+    }
+    let mut sim = b.build(inter(Vec::new(), 0.4), Vector3::zeros(), None, 0.002, 2e-5);
+    let totals = |sim: &FloeSim| {
+        let bodies = &sim.bodies;
+        let (mut p, mut l, mut e) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+        for k in 0..bodies.x.len() {
+            let pk = bodies.v[k] * bodies.mass[k];
+            p += pk;
+            l += bodies.x[k].cross(&pk) + bodies.l[k];
+            e += 0.5 * pk.dot(&bodies.v[k]) + 0.5 * bodies.l[k].dot(&bodies.w[k]);
+        }
+        (p, l, e)
+    };
+    let (p0, l0, e0) = totals(&sim);
+    let (mass, v0): (Real, Vec<Vector3>) = (sim.bodies.mass.iter().sum(), sim.bodies.v.clone());
+    sim.run(15000).unwrap();
+    let (p1, l1, e1) = totals(&sim);
+    let struck = v0
+        .iter()
+        .zip(&sim.bodies.v)
+        .filter(|(a, b)| (*a - *b).norm() > 0.05)
+        .count();
+    assert!(struck >= 10, "{struck} plates struck");
+    // Scales: the total mass at 1 m/s, and at 1 m/s on a 1 m arm.
+    assert!((p1 - p0).norm() < 1e-12 * mass, "momentum {p0} -> {p1}");
+    assert!(
+        (l1 - l0).norm() < 1e-12 * mass,
+        "angular momentum {l0} -> {l1}"
+    );
+    assert!(e1 < e0, "kinetic energy {e0} -> {e1} J");
 }

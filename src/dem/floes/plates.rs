@@ -48,6 +48,44 @@ pub struct PlateContacts {
     /// Per floe: its contact force and torque of this step (zero for a floe not stepped).
     #[serde(skip)]
     forces: Vec<(Vector3, Vector3)>,
+    /// Per list entry (i, j): where j's row lists i, or [`NO_MIRROR`]. Made at each build
+    /// (and after a restore, at the first force stage).
+    #[serde(skip)]
+    mirror: Vec<u32>,
+    /// Per list entry whose pair its row's floe evaluates for both (see [`PlateContacts::
+    /// forces`]): what the pair did to the other floe in this step.
+    #[serde(skip)]
+    reactions: Vec<Reaction>,
+}
+
+/// An entry whose neighbour's row does not list the entry's floe.
+const NO_MIRROR: u32 = u32::MAX;
+
+/// What a floe pair's contact did to the floe that did not evaluate it, in one step.
+#[derive(Clone, Copy, Default)]
+struct Reaction {
+    /// Force, N, and torque about the floe's centre, N m.
+    force: Vector3,
+    torque: Vector3,
+    /// Whether the pair touched.
+    touching: bool,
+}
+
+/// For each entry (i, j) of `list`, the position of the entry (j, i) in j's row, or
+/// [`NO_MIRROR`] where j's row does not list i (j had no row at the build: it was asleep).
+fn mirrors<H>(list: &NeighbourList<H>) -> Vec<u32> {
+    let (offsets, index) = (&list.offsets, &list.index);
+    (0..offsets.len().saturating_sub(1))
+        .into_par_iter()
+        .flat_map_iter(|i| {
+            (offsets[i]..offsets[i + 1]).map(move |e| {
+                let j = index[e] as usize;
+                index[offsets[j]..offsets[j + 1]]
+                    .binary_search(&(i as u32))
+                    .map_or(NO_MIRROR, |at| (offsets[j] + at) as u32)
+            })
+        })
+        .collect()
 }
 
 /// Floe `k`'s core plate and the bounding box of its rounded plate.
@@ -83,6 +121,8 @@ impl PlateContacts {
             any_woken: AtomicBool::new(false),
             shapes: Vec::new(),
             forces: Vec::new(),
+            mirror: Vec::new(),
+            reactions: Vec::new(),
         }
     }
 
@@ -113,6 +153,7 @@ impl PlateContacts {
                 entries: &all,
             }),
         );
+        self.mirror = mirrors(&self.list);
         let skin = self.list.skin;
         self.near_walls =
             b.x.iter()
@@ -122,9 +163,14 @@ impl PlateContacts {
     }
 
     /// The force stage: contact forces and torques (about the centre) of the rounded plates
-    /// on each active floe: plate pairs and plate corners against the walls. Each floe sums
-    /// over its own neighbour row, in order, so the result does not depend on the thread
-    /// count.
+    /// on each active floe: plate pairs and plate corners against the walls.
+    ///
+    /// Each pair is evaluated once: by the lower-numbered floe where both are active and list
+    /// each other, else by the active one (a sleeping or coasting floe feels nothing, as it
+    /// is not stepped). The evaluating floe keeps the pair's tangential history and leaves
+    /// the other its force and torque, the same force reversed. Each floe sums first the
+    /// pairs it evaluates and its walls, then the pairs it is left, each over its own
+    /// neighbour row in order, so the result does not depend on the thread count.
     pub(super) fn forces(
         &mut self,
         b: &BodySet,
@@ -155,16 +201,27 @@ impl PlateContacts {
             let (a, b) = (&plates[i], &plates[j]);
             (0..3).all(|d| a.1[d] <= b.2[d] && b.1[d] <= a.2[d])
         };
+        if self.mirror.len() != self.list.index.len() {
+            self.mirror = mirrors(&self.list);
+        }
+        self.reactions
+            .resize(self.list.index.len(), Reaction::default());
         let (offsets, index) = (&self.list.offsets, &self.list.index);
+        let mirror = &self.mirror;
         let (woken, any_woken) = (&self.woken, &self.any_woken);
         let near_walls = &self.near_walls;
-        // The active floes' history rows.
-        let rows = disjoint_mut(
-            &mut self.list.history,
+        let is_active = |j: usize| awake.is_none_or(|a| a[j]);
+        // Whether floe i evaluates the pair of its entry e, with floe j.
+        let evaluates =
+            |i: usize, e: usize, j: usize| i < j || mirror[e] == NO_MIRROR || !is_active(j);
+        // The active floes' history and reaction rows.
+        let active_rows = || {
             active
                 .iter()
-                .map(|&k| offsets[k as usize]..offsets[k as usize + 1]),
-        );
+                .map(|&k| offsets[k as usize]..offsets[k as usize + 1])
+        };
+        let rows = disjoint_mut(&mut self.list.history, active_rows());
+        let reaction_rows = disjoint_mut(&mut self.reactions, active_rows());
         let wall_rows = disjoint_mut(
             &mut self.wall_history,
             active.iter().map(|&k| k as usize..k as usize + 1),
@@ -172,11 +229,12 @@ impl PlateContacts {
         let per_floe: Vec<((Vector3, Vector3), ForceStats, bool)> = active
             .iter()
             .zip(rows)
+            .zip(reaction_rows)
             .zip(wall_rows)
             .collect::<Vec<_>>()
             .into_par_iter()
             .with_min_len(8)
-            .map(|((&i, row), wall_hist)| {
+            .map(|(((&i, row), reactions), wall_hist)| {
                 let (i, wall_hist) = (i as usize, &mut wall_hist[0]);
                 let mut stats = ForceStats::default();
                 let mut touching = false;
@@ -185,8 +243,18 @@ impl PlateContacts {
                 let (xi, vi, wi, mi) = (b.x[i], b.v[i], b.w[i], b.mass[i]);
                 let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
                 let mut contacts = [PlateContact::default(); MAX_PLATE_CONTACTS];
-                for (slot, &j) in row.iter_mut().zip(&index[offsets[i]..offsets[i + 1]]) {
-                    let j = j as usize;
+                let entries = offsets[i]..offsets[i + 1];
+                for ((slot, reaction), e) in row.iter_mut().zip(reactions).zip(entries) {
+                    let j = index[e] as usize;
+                    if !evaluates(i, e, j) {
+                        // Floe j evaluates it and keeps its history.
+                        if !slot.is_empty() {
+                            *slot = PlateHistory::default();
+                        }
+                        continue;
+                    }
+                    // Whether floe j reads this pair's reaction back in this step.
+                    let tells = is_active(j) && mirror[e] != NO_MIRROR;
                     let n = if boxes_meet(i, j) {
                         plate_plate(&pi, &plate(j), r.max(0.5 * size[j].z), &mut contacts)
                     } else {
@@ -196,16 +264,17 @@ impl PlateContacts {
                         if !slot.is_empty() {
                             *slot = PlateHistory::default();
                         }
+                        if tells {
+                            *reaction = Reaction::default();
+                        }
                         continue;
                     }
                     touching = true;
-                    // A pair of moving floes is evaluated from both sides.
-                    let mut share = 0.5;
-                    if awake.is_some_and(|a| !a[j]) {
+                    if !is_active(j) {
                         woken[j].store(true, Ordering::Relaxed);
                         any_woken.store(true, Ordering::Relaxed);
-                        share = 1.0;
                     }
+                    let (mut force_j, mut torque_j) = (Vector3::zeros(), Vector3::zeros());
                     let mj = b.mass[j];
                     let mut kept = [(0u8, Vector3::zeros()); MAX_PLATE_CONTACTS];
                     for (k, c) in contacts[..n].iter().enumerate() {
@@ -224,13 +293,20 @@ impl PlateContacts {
                         kept[k] = (c.id, h);
                         force += cf.force;
                         torque += arm_i.cross(&cf.force);
-                        stats.energy.add(&cf.energy, share);
+                        force_j -= cf.force;
+                        torque_j -= arm_j.cross(&cf.force);
+                        stats.energy.add(&cf.energy, 1.0);
                         stats.max_overlap_m = stats.max_overlap_m.max(c.overlap);
-                        if i < j {
-                            stats.sphere_contacts += 1;
-                        }
+                        stats.sphere_contacts += 1;
                     }
                     slot.set(&kept[..n]);
+                    if tells {
+                        *reaction = Reaction {
+                            force: force_j,
+                            torque: torque_j,
+                            touching: true,
+                        };
+                    }
                 }
                 let corners = pi.corners();
                 let mut mask = near_walls[i];
@@ -264,6 +340,28 @@ impl PlateContacts {
                     }
                 }
                 touching |= stats.wall_contacts > 0;
+                ((force, torque), stats, touching)
+            })
+            .collect();
+        // The pairs each floe was left by the floe that evaluated them.
+        let reactions = &self.reactions;
+        let per_floe: Vec<((Vector3, Vector3), ForceStats, bool)> = per_floe
+            .into_par_iter()
+            .zip(active.par_iter())
+            .with_min_len(8)
+            .map(|(((mut force, mut torque), stats, mut touching), &j)| {
+                let j = j as usize;
+                for e in offsets[j]..offsets[j + 1] {
+                    if evaluates(j, e, index[e] as usize) {
+                        continue;
+                    }
+                    let r = &reactions[mirror[e] as usize];
+                    if r.touching {
+                        force += r.force;
+                        torque += r.torque;
+                        touching = true;
+                    }
+                }
                 ((force, torque), stats, touching)
             })
             .collect();
@@ -331,5 +429,6 @@ impl PlateContacts {
         self.wall_history = saved.wall_history;
         self.near_walls = saved.near_walls;
         self.shapes = Vec::new();
+        self.mirror = Vec::new();
     }
 }
