@@ -178,8 +178,9 @@ impl FloeContacts {
         spheres: &FloeSpheres,
         changed: &[usize],
     ) {
-        if let FloeContacts::Composite(c) = self {
-            c.activity_changed(activity, spheres, changed);
+        match self {
+            FloeContacts::Composite(c) => c.activity_changed(activity, spheres, changed),
+            FloeContacts::RoundedPlate(p) => p.activity_changed(activity, changed),
         }
     }
 

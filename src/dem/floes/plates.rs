@@ -204,6 +204,12 @@ impl PlateContacts {
         if self.mirror.len() != self.list.index.len() {
             self.mirror = mirrors(&self.list);
         }
+        debug_assert!(
+            self.mirror.iter().enumerate().all(|(e, &m)| m == NO_MIRROR
+                || self.list.index[m as usize] as usize
+                    == self.list.offsets.partition_point(|&o| o <= e) - 1),
+            "each mirror entry lists its entry's floe"
+        );
         self.reactions
             .resize(self.list.index.len(), Reaction::default());
         let (offsets, index) = (&self.list.offsets, &self.list.index);
@@ -426,9 +432,36 @@ impl PlateContacts {
     /// step, as they were made.
     pub(super) fn restore(&mut self, saved: PlateContacts) {
         self.list = saved.list;
+        self.mirror = mirrors(&self.list);
         self.wall_history = saved.wall_history;
         self.near_walls = saved.near_walls;
         self.shapes = Vec::new();
-        self.mirror = Vec::new();
+    }
+
+    /// The floes `changed` changed their activity: those no longer active forget their pairs'
+    /// histories. A pair whose lower-numbered floe stops being active is evaluated by the
+    /// other floe from then on, from its own (empty) history; when the floe is active again it
+    /// evaluates the pair afresh, not from the history it left.
+    pub(super) fn activity_changed(&mut self, activity: &Activity, changed: &[usize]) {
+        let offsets = &self.list.offsets;
+        for &k in changed {
+            if !activity.active[k] && k + 1 < offsets.len() {
+                self.list.history[offsets[k]..offsets[k + 1]].fill(PlateHistory::default());
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_entry_mirrors_its_neighbours_entry_for_it_or_none() {
+        // Rows: 0 lists 1 and 2, 1 lists 0, 2 (asleep at the build) lists nothing.
+        let mut list = NeighbourList::<PlateHistory>::new(0.01);
+        list.offsets = vec![0, 2, 3, 3];
+        list.index = vec![1, 2, 0];
+        assert_eq!(mirrors(&list), vec![2, NO_MIRROR, 0]);
     }
 }
