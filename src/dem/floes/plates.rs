@@ -48,8 +48,8 @@ pub struct PlateContacts {
     /// Per floe: its contact force and torque of this step (zero for a floe not stepped).
     #[serde(skip)]
     forces: Vec<(Vector3, Vector3)>,
-    /// Per list entry (i, j): where j's row lists i, or [`NO_MIRROR`]. Made at each build
-    /// (and after a restore, at the first force stage).
+    /// Per list entry (i, j): where j's row lists i, or [`NO_MIRROR`]. Made at each build and
+    /// restore.
     #[serde(skip)]
     mirror: Vec<u32>,
     /// Per list entry whose pair its row's floe evaluates for both (see [`PlateContacts::
