@@ -371,12 +371,7 @@ impl DawsonFlow {
             .zip(&starboard)
             .enumerate()
             .for_each(|(i, (row, panel))| {
-                let [a, b, c] = panel.corners;
-                let points = [
-                    (4.0 * a + b + c) / 6.0,
-                    (a + 4.0 * b + c) / 6.0,
-                    (a + b + 4.0 * c) / 6.0,
-                ];
+                let points = panel.gauss_points();
                 for (k, r) in row.iter_mut().enumerate() {
                     let v: Vector3 = if k == i {
                         // The panel's own limit on the water's side, plus its images.

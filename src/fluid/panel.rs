@@ -73,6 +73,17 @@ impl Panel {
         Panel::signed_solid_angle(&r, &len)
     }
 
+    /// The 3-point Gauss rule's points inside the panel (each weighs a third of its area):
+    /// exact for the mean of a quadratic over the triangle.
+    pub fn gauss_points(&self) -> [Vector3; 3] {
+        let [a, b, c] = self.corners;
+        [
+            (4.0 * a + b + c) / 6.0,
+            (a + 4.0 * b + c) / 6.0,
+            (a + b + 4.0 * c) / 6.0,
+        ]
+    }
+
     /// Velocity induced at `p` by a unit source density (1 m^3/s per m^2) on the panel.
     pub fn unit_source_velocity(&self, p: &Vector3) -> Vector3 {
         self.unit_source_velocity_and_solid_angle(p).0
@@ -170,12 +181,7 @@ impl PanelSolution {
             .into_par_iter()
             .map(|i| {
                 let normal = panels[i].normal;
-                let [a, b, c] = panels[i].corners;
-                let points = [
-                    (4.0 * a + b + c) / 6.0,
-                    (a + 4.0 * b + c) / 6.0,
-                    (a + b + 4.0 * c) / 6.0,
-                ];
+                let points = panels[i].gauss_points();
                 (0..n)
                     .map(|j| {
                         let mut v = if i == j {
