@@ -23,6 +23,10 @@ pub struct Part<'a> {
     pub entries: &'a [Range<usize>],
 }
 
+/// A list entry whose neighbour's row does not list the entry's own sphere or floe (see
+/// [`NeighbourList::mirrors`]).
+pub const NO_MIRROR: u32 = u32::MAX;
+
 /// Neighbour list in compressed rows: the neighbours of sphere `i` are
 /// `index[offsets[i]..offsets[i + 1]]`, each slot with a contact history of type `H`
 /// (a tangential spring for spheres; several for plates).
@@ -53,6 +57,24 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
             skin,
             builds: 0,
         }
+    }
+
+    /// For each entry (i, j), the position of the entry (j, i) in j's row, or [`NO_MIRROR`]
+    /// where j's row does not list i (a partial build gave j no row: it was asleep). The rows
+    /// are ascending, so each is found by bisection.
+    pub fn mirrors(&self) -> Vec<u32> {
+        let (offsets, index) = (&self.offsets, &self.index);
+        (0..offsets.len().saturating_sub(1))
+            .into_par_iter()
+            .flat_map_iter(|i| {
+                (offsets[i]..offsets[i + 1]).map(move |e| {
+                    let j = index[e] as usize;
+                    index[offsets[j]..offsets[j + 1]]
+                        .binary_search(&(i as u32))
+                        .map_or(NO_MIRROR, |at| (offsets[j] + at) as u32)
+                })
+            })
+            .collect()
     }
 
     /// Whether some sphere moved more than skin/2 since the last build (or there was none).
@@ -333,6 +355,15 @@ impl<H: Clone + Default + Send + Sync> NeighbourList<H> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_entry_mirrors_its_neighbours_entry_for_it_or_none() {
+        // Rows: 0 lists 1 and 2, 1 lists 0, 2 (asleep at the build) lists nothing.
+        let mut list = NeighbourList::<Vector3>::new(0.01);
+        list.offsets = vec![0, 2, 3, 3];
+        list.index = vec![1, 2, 0];
+        assert_eq!(list.mirrors(), vec![2, NO_MIRROR, 0]);
+    }
 
     /// Spheres of radius 0.01 m on a jittered 0.021 m grid in a 30 x 30 patch.
     fn patch() -> (Vec<Vector3>, Vec<Real>) {

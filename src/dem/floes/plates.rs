@@ -11,7 +11,7 @@ use super::activity::Activity;
 use crate::dem::bodies::BodySet;
 use crate::dem::contact_law::{ContactGeometry, contact_force, mass_share, pair_mass};
 use crate::dem::hull_contact::SphereLoad;
-use crate::dem::neighbours::{NeighbourList, Part};
+use crate::dem::neighbours::{NO_MIRROR, NeighbourList, Part};
 use crate::dem::plate_contact::{
     MAX_PLATE_CONTACTS, Plate, PlateContact, PlateHistory, plate_plate,
 };
@@ -58,9 +58,6 @@ pub struct PlateContacts {
     reactions: Vec<Reaction>,
 }
 
-/// An entry whose neighbour's row does not list the entry's floe.
-const NO_MIRROR: u32 = u32::MAX;
-
 /// What a floe pair's contact did to the floe that did not evaluate it, in one step.
 #[derive(Clone, Copy, Default)]
 struct Reaction {
@@ -69,23 +66,6 @@ struct Reaction {
     torque: Vector3,
     /// Whether the pair touched.
     touching: bool,
-}
-
-/// For each entry (i, j) of `list`, the position of the entry (j, i) in j's row, or
-/// [`NO_MIRROR`] where j's row does not list i (j had no row at the build: it was asleep).
-fn mirrors<H>(list: &NeighbourList<H>) -> Vec<u32> {
-    let (offsets, index) = (&list.offsets, &list.index);
-    (0..offsets.len().saturating_sub(1))
-        .into_par_iter()
-        .flat_map_iter(|i| {
-            (offsets[i]..offsets[i + 1]).map(move |e| {
-                let j = index[e] as usize;
-                index[offsets[j]..offsets[j + 1]]
-                    .binary_search(&(i as u32))
-                    .map_or(NO_MIRROR, |at| (offsets[j] + at) as u32)
-            })
-        })
-        .collect()
 }
 
 /// Floe `k`'s core plate and the bounding box of its rounded plate.
@@ -153,7 +133,7 @@ impl PlateContacts {
                 entries: &all,
             }),
         );
-        self.mirror = mirrors(&self.list);
+        self.mirror = self.list.mirrors();
         let skin = self.list.skin;
         self.near_walls =
             b.x.iter()
@@ -202,7 +182,7 @@ impl PlateContacts {
             (0..3).all(|d| a.1[d] <= b.2[d] && b.1[d] <= a.2[d])
         };
         if self.mirror.len() != self.list.index.len() {
-            self.mirror = mirrors(&self.list);
+            self.mirror = self.list.mirrors();
         }
         debug_assert!(
             self.mirror.iter().enumerate().all(|(e, &m)| m == NO_MIRROR
@@ -432,7 +412,7 @@ impl PlateContacts {
     /// step, as they were made.
     pub(super) fn restore(&mut self, saved: PlateContacts) {
         self.list = saved.list;
-        self.mirror = mirrors(&self.list);
+        self.mirror = self.list.mirrors();
         self.wall_history = saved.wall_history;
         self.near_walls = saved.near_walls;
         self.shapes = Vec::new();
@@ -449,19 +429,5 @@ impl PlateContacts {
                 self.list.history[offsets[k]..offsets[k + 1]].fill(PlateHistory::default());
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn each_entry_mirrors_its_neighbours_entry_for_it_or_none() {
-        // Rows: 0 lists 1 and 2, 1 lists 0, 2 (asleep at the build) lists nothing.
-        let mut list = NeighbourList::<PlateHistory>::new(0.01);
-        list.offsets = vec![0, 2, 3, 3];
-        list.index = vec![1, 2, 0];
-        assert_eq!(mirrors(&list), vec![2, NO_MIRROR, 0]);
     }
 }
