@@ -20,8 +20,8 @@ impl CompositeContacts {
     /// pairs and walls and counts them per partner floe and per wall (for the m*/N shares:
     /// both counts of a pair are the same seen from either floe, so the pair forces stay
     /// exactly opposite); the second puts them through the contact law, sphere by sphere,
-    /// each sphere's pairs in its row's order and then its walls, and resets the histories of
-    /// the broken contacts.
+    /// each sphere's pairs in its row's order and then its walls (the first resets the histories
+    /// of the broken contacts).
     pub(in crate::dem::floes) fn forces(
         &mut self,
         spheres: &mut FloeSpheres,
@@ -73,6 +73,7 @@ impl CompositeContacts {
                 for i in spheres.clone() {
                     let (xi, ri) = (view.x[i], view.radius[i]);
                     let row = offsets[i]..offsets[i + 1];
+                    let active = mask.is_none_or(|m| m.active[i]);
                     for (slot, &j) in row.clone().zip(&index[row]) {
                         let j = j as usize;
                         let d = xi - view.x[j];
@@ -90,6 +91,14 @@ impl CompositeContacts {
                         // `compute_forces`), which passes it on to the checks.
                         if touch || dist2.is_nan() {
                             hits.push((slot, d, dist2));
+                        } else if active {
+                            // A broken contact's history is reset here, so that the contact
+                            // law visits the touching slots only (read first: most slots are
+                            // never in contact, and writing them would double the traffic).
+                            let history = &mut h[slot - h_base];
+                            if *history != Vector3::zeros() {
+                                *history = Vector3::zeros();
+                            }
                         }
                     }
                     let mut bits = near_walls[i];
@@ -125,16 +134,8 @@ impl CompositeContacts {
                     let si = SphereState::of(view, i);
                     let mut fi = inter.gravity * si.m;
                     let mut ti = Vector3::zeros();
-                    for slot in row {
+                    while let Some(&(slot, d, dist2)) = hit.next_if(|c| row.contains(&c.0)) {
                         let history = &mut h[slot - h_base];
-                        let Some(&(_, d, dist2)) = hit.next_if(|c| c.0 == slot) else {
-                            // Reset a broken contact's history (read first: most slots are
-                            // never in contact, and writing them would double the traffic).
-                            if *history != Vector3::zeros() {
-                                *history = Vector3::zeros();
-                            }
-                            continue;
-                        };
                         let j = index[slot] as usize;
                         let c = sphere_pair_force::<true>(
                             &inter.sphere_sphere,
