@@ -222,6 +222,8 @@ struct Ploughed {
     rows_added: usize,
     /// Sphere-steps the force stage computed.
     sphere_steps: usize,
+    /// Sphere rows the partial neighbour builds made.
+    rows_built: usize,
 }
 
 /// A 12 x 6 field of floes resting on the floor, and a 0.3 m wide box driven through its middle
@@ -302,6 +304,7 @@ fn plough_in(configure: impl FnOnce(&mut FloeSim), floor: bool) -> Ploughed {
         builds: sim.neighbour_builds(),
         rows_added: sim.woken_rows_added(),
         sphere_steps: sim.sphere_steps(),
+        rows_built: sim.sphere_rows_built(),
     }
 }
 
@@ -375,8 +378,9 @@ fn woken_floes_given_their_rows_step_as_with_the_list_rebuilt() {
 #[test]
 fn only_the_spheres_with_a_neighbour_a_wall_or_the_hull_near_are_computed_bit_for_bit() {
     // Sleeping and coasting on, as in a run: the force stage computes the spheres of the
-    // touching floes that have a neighbour or a wall in the list or are near the hull, or
-    // every sphere of those floes.
+    // touching floes that have a neighbour or a wall in the list or are near the hull, and
+    // the builds make the rows of the spheres that may come within the skin of another floe;
+    // or every sphere of those floes, both.
     let run = |every: bool| {
         plough_in(
             |sim| {
@@ -400,6 +404,16 @@ fn only_the_spheres_with_a_neighbour_a_wall_or_the_hull_near_are_computed_bit_fo
         "{} sphere-steps computed, {} with every sphere",
         some.sphere_steps,
         every.sphere_steps
+    );
+    println!(
+        "sphere rows built {} of {}",
+        some.rows_built, every.rows_built
+    );
+    assert!(
+        2 * some.rows_built < every.rows_built,
+        "{} sphere rows built, {} with every sphere",
+        some.rows_built,
+        every.rows_built
     );
 }
 

@@ -3,7 +3,7 @@
 //! the composite broad phase both ask "can these two floes touch?" this way.
 
 use crate::geometry::rectangle::OrientedRect;
-use crate::math::{Point2, Real, Rotation, Vector3};
+use crate::math::{Point2, Real, Rotation, Vector2, Vector3};
 
 /// Floes tilted more than this (|n_z| below it) are taken as their bounding sphere; a level
 /// floe's footprint may stick out of its a x b rectangle by h/2 sin(tilt), at most
@@ -18,6 +18,8 @@ pub const TILT_ALLOWANCE: Real = 0.05;
 #[derive(Clone, Copy, Debug)]
 pub struct Footprint {
     rect: OrientedRect,
+    /// The rectangle's axes (along its length and its width).
+    axes: [Vector2; 2],
     centre: Vector3,
     /// Bounding radius about the centre, m.
     pub reach: Real,
@@ -30,12 +32,32 @@ impl Footprint {
     /// The footprint of an a x b x h floe (`size`) at `x`, oriented by `q`.
     pub fn of(x: &Vector3, q: &Rotation, size: &Vector3) -> Self {
         let axis = q * Vector3::x();
+        let rect = OrientedRect::new(Point2::new(x.x, x.y), size.x, size.y, axis.y.atan2(axis.x));
         Footprint {
-            rect: OrientedRect::new(Point2::new(x.x, x.y), size.x, size.y, axis.y.atan2(axis.x)),
+            axes: rect.axes(),
+            rect,
             centre: *x,
             reach: 0.5 * size.norm(),
             thickness: size.z,
             level: (q * Vector3::z()).z.abs() >= LEVEL_NZ,
+        }
+    }
+
+    /// A lower bound on the distance between the floe's material and a ball at `centre` of
+    /// `radius`, m (negative when they may overlap): the distance from the centre to the
+    /// level footprint's rectangle in plan, less the radius and the tilt allowance;
+    /// otherwise the gap between the ball and the bounding sphere.
+    pub fn gap_to_ball(&self, centre: &Vector3, radius: Real) -> Real {
+        if self.level {
+            let d = centre.xy() - self.rect.centre.coords;
+            let [ax, ay] = self.axes;
+            let h = self.rect.half_extents;
+            let outside = |along: Real, half: Real| (along.abs() - half).max(0.0);
+            outside(d.dot(&ax), h.x).hypot(outside(d.dot(&ay), h.y))
+                - radius
+                - TILT_ALLOWANCE * self.thickness
+        } else {
+            (centre - self.centre).norm() - self.reach - radius
         }
     }
 
@@ -148,6 +170,48 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_gap_to_a_ball_is_its_distance_to_the_rectangle_less_radius_and_tilt() {
+        let size = Vector3::new(0.2, 0.1, 0.02);
+        let (yaw, centre) = (0.4, Vector3::new(1.0, -0.5, 0.01));
+        let print = Footprint::of(
+            &centre,
+            &Rotation::from_axis_angle(&Vector3::z_axis(), yaw),
+            &size,
+        );
+        let tilt = TILT_ALLOWANCE * size.z;
+        let (along, across) = (
+            Vector3::new(yaw.cos(), yaw.sin(), 0.0),
+            Vector3::new(-yaw.sin(), yaw.cos(), 0.0),
+        );
+        let r = 0.01;
+        // Off the end, off the side, off a corner, inside, and above the floe (plan only).
+        let cases = [
+            (centre + along * 0.13, 0.03),
+            (centre - across * 0.09, 0.04),
+            (centre + along * 0.13 + across * 0.09, 0.05),
+            (centre + along * 0.02, 0.0),
+            (centre + Vector3::new(0.0, 0.0, 0.3), 0.0),
+        ];
+        for (p, plan_distance) in cases {
+            let expected = plan_distance - r - tilt;
+            let gap = print.gap_to_ball(&p, r);
+            assert!(
+                (gap - expected).abs() < 1e-12,
+                "{p}: {gap} against {expected}"
+            );
+        }
+        // A tilted floe: the gap to its bounding sphere.
+        let tilted = Footprint::of(
+            &centre,
+            &Rotation::from_axis_angle(&Vector3::y_axis(), 0.5),
+            &size,
+        );
+        let p = centre + Vector3::new(0.5, 0.0, 0.0);
+        let expected = 0.5 - 0.5 * size.norm() - r;
+        assert!((tilted.gap_to_ball(&p, r) - expected).abs() < 1e-12);
     }
 
     #[test]

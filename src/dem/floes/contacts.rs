@@ -84,8 +84,18 @@ impl FloeContacts {
         }
     }
 
-    /// Whether the composite force stage computes every sphere of the touching floes (a test
-    /// knob; no effect on plates).
+    /// Composite sphere rows built so far by the partial builds (see [`CompositeContacts`]; 0
+    /// for plates).
+    pub(super) fn sphere_rows_built(&self) -> usize {
+        match self {
+            FloeContacts::Composite(c) => c.rows_built,
+            FloeContacts::RoundedPlate(_) => 0,
+        }
+    }
+
+    /// Whether the composite force stage computes every sphere of the touching floes, and
+    /// its builds every sphere's row of the floes near another (a test knob; no effect on
+    /// plates).
     pub(super) fn set_every_sphere(&mut self, on: bool) {
         if let FloeContacts::Composite(c) = self {
             c.every_sphere = on;

@@ -274,9 +274,17 @@ impl FloeSim {
         self.contacts.sphere_steps()
     }
 
+    /// Sphere rows the composite neighbour builds of the awake floes made so far: the
+    /// spheres of the floes near another that may come within the skin of it (0 for rounded
+    /// plates).
+    pub fn sphere_rows_built(&self) -> usize {
+        self.contacts.sphere_rows_built()
+    }
+
     /// Computes every sphere of the floes touching something, not only those with a
-    /// neighbour, a wall or the hull near (off by default; the steps are the same bit for
-    /// bit, only slower).
+    /// neighbour, a wall or the hull near, and builds the rows of every sphere of the floes
+    /// near another, not only of those that may come within the skin of it (off by default;
+    /// the steps are the same bit for bit, only slower).
     pub fn compute_every_sphere(&mut self, on: bool) {
         self.contacts.set_every_sphere(on);
     }

@@ -2,6 +2,8 @@
 //! awake floes near another floe or a wall, found from their footprints), the rows of floes
 //! woken since, and the live spheres of each floe.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use super::CompositeContacts;
@@ -33,16 +35,22 @@ impl CompositeContacts {
             return;
         };
         // Rows for the awake floes near another floe or a wall, from the spheres of the floes
-        // they are near.
-        let (close, entries) = self.close_floes(b, size, walls, awake);
-        let (rows, entries) = (spheres.ranges(&close), spheres.ranges(&entries));
+        // they are near: only the spheres that may come within the skin of another floe.
+        let (close, entries, partners) = self.close_floes(b, size, walls, awake);
+        let rows = spheres.ranges(&close);
+        let (near_rows, near_entries) = if self.every_sphere {
+            (rows.clone(), spheres.ranges(&entries))
+        } else {
+            self.spheres_near_partners(b, size, spheres, &close, &entries, &partners)
+        };
+        self.rows_built += near_rows.iter().map(|r| r.len()).sum::<usize>();
         self.list.rebuild_rows(
             &s.x,
             &s.radius,
             |i, j| sphere_body[i] == sphere_body[j],
             Some(Part {
-                rows: &rows,
-                entries: &entries,
+                rows: &near_rows,
+                entries: &near_entries,
             }),
         );
         // The walls near the awake spheres (the others' are read after they wake, and a
@@ -167,18 +175,87 @@ impl CompositeContacts {
         self.rows_added += need.len();
     }
 
+    /// The spheres of the floes `entries` (ascending; `close` among them) that may come
+    /// within the skin of a floe they are paired with in `partners` (the close floes'
+    /// partners, in the order of `close`), as sorted runs: those of the close floes (whose
+    /// rows are built) and those of all of `entries`. A sphere farther than the skin from every
+    /// paired floe's footprint ([`Footprint::gap_to_ball`]) has no neighbour
+    /// within r_i + r_j + skin (a composite floe's spheres stay inside its footprint): a
+    /// floe's interior spheres, and its rim away from its neighbours, take no part in the
+    /// build, which finds the same entries.
+    fn spheres_near_partners(
+        &self,
+        b: &BodySet,
+        size: &[Vector3],
+        spheres: &FloeSpheres,
+        close: &[u32],
+        entries: &[u32],
+        partners: &[Vec<u32>],
+    ) -> (Vec<Range<usize>>, Vec<Range<usize>>) {
+        let skin = self.list.skin;
+        let print = |k: u32| {
+            let k = k as usize;
+            Footprint::of(&b.x[k], &b.q[k], &size[k])
+        };
+        // Each entry floe's pairs (both ways: an asleep partner is paired with the close
+        // floes that found it).
+        let mut paired: Vec<Vec<u32>> = vec![Vec::new(); entries.len()];
+        let at = |k: u32| {
+            entries
+                .binary_search(&k)
+                .expect("a pair's floes are entries")
+        };
+        for (&a, ps) in close.iter().zip(partners) {
+            for &p in ps {
+                paired[at(a)].push(p);
+                paired[at(p)].push(a);
+            }
+        }
+        let (x, radius) = (&spheres.set.x, &spheres.set.radius);
+        let runs: Vec<Vec<Range<usize>>> = entries
+            .par_iter()
+            .zip(&paired)
+            .with_min_len(16)
+            .map(|(&k, pairs)| {
+                let prints: Vec<Footprint> = pairs.iter().map(|&p| print(p)).collect();
+                let mut runs: Vec<Range<usize>> = Vec::new();
+                for i in spheres.of(k as usize) {
+                    if prints
+                        .iter()
+                        .any(|p| p.gap_to_ball(&x[i], radius[i]) < skin)
+                    {
+                        match runs.last_mut() {
+                            Some(r) if r.end == i => r.end = i + 1,
+                            _ => runs.push(i..i + 1),
+                        }
+                    }
+                }
+                runs
+            })
+            .collect();
+        let mut close_at = close.iter().peekable();
+        let mut rows = Vec::new();
+        for (&k, r) in entries.iter().zip(&runs) {
+            if close_at.next_if(|&&c| c == k).is_some() {
+                rows.extend(r.iter().cloned());
+            }
+        }
+        (rows, runs.concat())
+    }
+
     /// The awake floes `awake` (ascending) that may touch another floe or a wall before the
-    /// next build, and those together with every floe (awake or asleep) they may touch, both
-    /// ascending: pairs whose footprints are closer than the skin (see [`Footprint::gap`]; a
-    /// composite floe's spheres stay inside its footprint), floes closer to a wall than their
-    /// reach plus the skin.
+    /// next build, those together with every floe (awake or asleep) they may touch, both
+    /// ascending, and each close floe's partners (in the order of the close floes): pairs
+    /// whose footprints are closer than the skin (see [`Footprint::gap`]; a composite floe's
+    /// spheres stay inside its footprint), floes closer to a wall than their reach plus the
+    /// skin.
     fn close_floes(
         &self,
         b: &BodySet,
         size: &[Vector3],
         walls: &[Wall],
         awake: &[u32],
-    ) -> (Vec<u32>, Vec<u32>) {
+    ) -> (Vec<u32>, Vec<u32>, Vec<Vec<u32>>) {
         let skin = self.list.skin;
         let reach_max = size.iter().map(|s| 0.5 * s.norm()).fold(0.0, Real::max);
         let cell = 2.0 * reach_max + skin;
@@ -227,15 +304,17 @@ impl CompositeContacts {
             .collect();
         let mut close = Vec::new();
         let mut entries = Vec::new();
+        let mut partners_of = Vec::new();
         for (&a, (is_close, partners)) in awake.iter().zip(found) {
             if is_close {
                 close.push(a);
                 entries.push(a);
-                entries.extend(partners);
+                entries.extend_from_slice(&partners);
+                partners_of.push(partners);
             }
         }
         entries.sort_unstable();
         entries.dedup();
-        (close, entries)
+        (close, entries, partners_of)
     }
 }

@@ -52,10 +52,14 @@ pub struct CompositeContacts {
     /// `computed` (one more entry than touching floes).
     #[serde(skip)]
     computed_at: Vec<usize>,
-    /// Compute every sphere of the touching floes, live or not (a test knob: the steps are
-    /// the same bit for bit, only slower).
+    /// Compute every sphere of the touching floes, live or not, and build the rows of every
+    /// sphere of the floes near another (a test knob: the steps are the same bit for bit,
+    /// only slower).
     #[serde(skip)]
     pub(super) every_sphere: bool,
+    /// Sphere rows built so far, over the partial builds (those of the awake floes).
+    #[serde(skip)]
+    pub(super) rows_built: usize,
     /// Sphere-steps computed so far (the sum over the steps of [`Self::computed`]'s length).
     #[serde(skip)]
     pub(super) sphere_steps: usize,
@@ -84,6 +88,7 @@ impl CompositeContacts {
             computed: Vec::new(),
             computed_at: vec![0],
             every_sphere: false,
+            rows_built: 0,
             sphere_steps: 0,
             mask: None,
             touching: Vec::new(),
