@@ -53,9 +53,8 @@ impl Footprint {
             let [ax, ay] = self.axes;
             let h = self.rect.half_extents;
             let outside = |along: Real, half: Real| (along.abs() - half).max(0.0);
-            outside(d.dot(&ax), h.x).hypot(outside(d.dot(&ay), h.y))
-                - radius
-                - TILT_ALLOWANCE * self.thickness
+            let (u, v) = (outside(d.dot(&ax), h.x), outside(d.dot(&ay), h.y));
+            (u * u + v * v).sqrt() - radius - TILT_ALLOWANCE * self.thickness
         } else {
             (centre - self.centre).norm() - self.reach - radius
         }

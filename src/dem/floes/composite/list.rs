@@ -36,12 +36,12 @@ impl CompositeContacts {
         };
         // Rows for the awake floes near another floe or a wall, from the spheres of the floes
         // they are near: only the spheres that may come within the skin of another floe.
-        let (close, entries, partners) = self.close_floes(b, size, walls, awake);
+        let (close, entries, partners, prints) = self.close_floes(b, size, walls, awake);
         let rows = spheres.ranges(&close);
         let (near_rows, near_entries) = if self.every_sphere {
             (rows.clone(), spheres.ranges(&entries))
         } else {
-            self.spheres_near_partners(b, size, spheres, &close, &entries, &partners)
+            self.spheres_near_partners(spheres, &close, &entries, &partners, &prints)
         };
         self.rows_built += near_rows.iter().map(|r| r.len()).sum::<usize>();
         self.list.rebuild_rows(
@@ -175,9 +175,9 @@ impl CompositeContacts {
         self.rows_added += need.len();
     }
 
-    /// The spheres of the floes `entries` (ascending; `close` among them) that may come
-    /// within the skin of a floe they are paired with in `partners` (the close floes'
-    /// partners, in the order of `close`), as sorted runs: those of the close floes (whose
+    /// The spheres of the floes `entries` (ascending, with their footprints `prints`; `close`
+    /// among them) that may come within the skin of a floe they are paired with in `partners`
+    /// (the close floes' partners, in the order of `close`), as sorted runs: those of the close floes (whose
     /// rows are built) and those of all of `entries`. A sphere farther than the skin from every
     /// paired floe's footprint ([`Footprint::gap_to_ball`]) has no neighbour
     /// within r_i + r_j + skin (a composite floe's spheres stay inside its footprint): a
@@ -185,21 +185,16 @@ impl CompositeContacts {
     /// build, which finds the same entries.
     fn spheres_near_partners(
         &self,
-        b: &BodySet,
-        size: &[Vector3],
         spheres: &FloeSpheres,
         close: &[u32],
         entries: &[u32],
         partners: &[Vec<u32>],
+        prints: &[Footprint],
     ) -> (Vec<Range<usize>>, Vec<Range<usize>>) {
         let skin = self.list.skin;
-        let print = |k: u32| {
-            let k = k as usize;
-            Footprint::of(&b.x[k], &b.q[k], &size[k])
-        };
         // Each entry floe's pairs (both ways: an asleep partner is paired with the close
         // floes that found it).
-        let mut paired: Vec<Vec<u32>> = vec![Vec::new(); entries.len()];
+        let mut paired: Vec<Vec<usize>> = vec![Vec::new(); entries.len()];
         let at = |k: u32| {
             entries
                 .binary_search(&k)
@@ -207,8 +202,9 @@ impl CompositeContacts {
         };
         for (&a, ps) in close.iter().zip(partners) {
             for &p in ps {
-                paired[at(a)].push(p);
-                paired[at(p)].push(a);
+                let (a, p) = (at(a), at(p));
+                paired[a].push(p);
+                paired[p].push(a);
             }
         }
         let (x, radius) = (&spheres.set.x, &spheres.set.radius);
@@ -217,7 +213,7 @@ impl CompositeContacts {
             .zip(&paired)
             .with_min_len(16)
             .map(|(&k, pairs)| {
-                let prints: Vec<Footprint> = pairs.iter().map(|&p| print(p)).collect();
+                let prints: Vec<&Footprint> = pairs.iter().map(|&p| &prints[p]).collect();
                 let mut runs: Vec<Range<usize>> = Vec::new();
                 for i in spheres.of(k as usize) {
                     if prints
@@ -245,7 +241,8 @@ impl CompositeContacts {
 
     /// The awake floes `awake` (ascending) that may touch another floe or a wall before the
     /// next build, those together with every floe (awake or asleep) they may touch, both
-    /// ascending, and each close floe's partners (in the order of the close floes): pairs
+    /// ascending, each close floe's partners (in the order of the close floes), and the
+    /// footprints of the second (in their order): pairs
     /// whose footprints are closer than the skin (see [`Footprint::gap`]; a composite floe's
     /// spheres stay inside its footprint), floes closer to a wall than their reach plus the
     /// skin.
@@ -255,7 +252,7 @@ impl CompositeContacts {
         size: &[Vector3],
         walls: &[Wall],
         awake: &[u32],
-    ) -> (Vec<u32>, Vec<u32>, Vec<Vec<u32>>) {
+    ) -> (Vec<u32>, Vec<u32>, Vec<Vec<u32>>, Vec<Footprint>) {
         let skin = self.list.skin;
         let reach_max = size.iter().map(|s| 0.5 * s.norm()).fold(0.0, Real::max);
         let cell = 2.0 * reach_max + skin;
@@ -315,6 +312,13 @@ impl CompositeContacts {
         }
         entries.sort_unstable();
         entries.dedup();
-        (close, entries, partners_of)
+        let entry_prints = entries
+            .iter()
+            .map(|k| {
+                let r = region.binary_search(k).expect("a partner is in the region");
+                prints[r]
+            })
+            .collect();
+        (close, entries, partners_of, entry_prints)
     }
 }
