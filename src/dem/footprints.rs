@@ -65,7 +65,7 @@ impl Footprint {
     /// allowance; otherwise the gap between bounding spheres.
     pub fn gap(&self, other: &Footprint) -> Real {
         if self.level && other.level {
-            separation(&self.rect, &other.rect)
+            separation_on_axes(&self.rect, &self.axes, &other.rect, &other.axes)
                 - TILT_ALLOWANCE * (self.thickness + other.thickness)
         } else {
             (self.centre - other.centre).norm() - self.reach - other.reach
@@ -76,14 +76,24 @@ impl Footprint {
 /// A lower bound on the distance between two rectangles: the largest gap between their
 /// projections on the four edge normals (negative when they overlap).
 pub fn separation(a: &OrientedRect, b: &OrientedRect) -> Real {
+    separation_on_axes(a, &a.axes(), b, &b.axes())
+}
+
+/// [`separation`] with the rectangles' axes `aa` and `ba` (as [`OrientedRect::axes`] gives
+/// them) already made.
+fn separation_on_axes(
+    a: &OrientedRect,
+    aa: &[Vector2; 2],
+    b: &OrientedRect,
+    ba: &[Vector2; 2],
+) -> Real {
     let d = b.centre - a.centre;
-    let (aa, ba) = (a.axes(), b.axes());
-    let half = |r: &OrientedRect, axes: &[crate::math::Vector2; 2], n: &crate::math::Vector2| {
+    let half = |r: &OrientedRect, axes: &[Vector2; 2], n: &Vector2| {
         r.half_extents.x * axes[0].dot(n).abs() + r.half_extents.y * axes[1].dot(n).abs()
     };
     aa.iter()
         .chain(ba.iter())
-        .map(|n| d.dot(n).abs() - half(a, &aa, n) - half(b, &ba, n))
+        .map(|n| d.dot(n).abs() - half(a, aa, n) - half(b, ba, n))
         .fold(Real::NEG_INFINITY, Real::max)
 }
 
