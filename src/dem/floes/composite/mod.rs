@@ -98,7 +98,8 @@ impl CompositeContacts {
 
     /// Whether the list must be rebuilt: some sphere of the floes `moved` may have moved half
     /// the skin since the last build (the floe's displacement plus the chord its farthest
-    /// sphere swept in turning).
+    /// sphere swept in turning: 2 sin(angle / 2) times its reach, where sin(angle / 2) is the
+    /// length of the vector part of the turn's unit quaternion, so no trigonometry).
     pub(super) fn stale(&self, b: &BodySet, spheres: &FloeSpheres, moved: &[u32]) -> bool {
         if self.list.built_at.len() != spheres.len() {
             return true;
@@ -107,8 +108,8 @@ impl CompositeContacts {
         moved.iter().any(|&k| {
             let k = k as usize;
             let (x0, q0) = &self.built_pose[k];
-            let turn = q0.angle_to(&b.q[k]);
-            (b.x[k] - x0).norm() + 2.0 * (0.5 * turn).sin() * spheres.reach[k] > half
+            let half_turn_sin = (q0.inverse() * b.q[k]).imag().norm();
+            (b.x[k] - x0).norm() + 2.0 * half_turn_sin * spheres.reach[k] > half
         })
     }
 
