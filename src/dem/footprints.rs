@@ -6,14 +6,15 @@ use crate::geometry::rectangle::OrientedRect;
 use crate::math::{Point2, Real, Rotation, Vector2, Vector3};
 
 /// Floes tilted more than this (|n_z| below it) are taken as their bounding sphere; a level
-/// floe's footprint may stick out of its a x b rectangle by h/2 sin(tilt), at most
-/// [`TILT_ALLOWANCE`] h.
+/// floe's footprint may stick out of its plan rectangle by h/2 sin(tilt), at most
+/// [`TILT_ALLOWANCE`] h (the rectangle is lengthened for the skew of a tilted floe's width:
+/// see [`Footprint::of`]).
 pub const LEVEL_NZ: Real = 0.995;
 
 /// See [`LEVEL_NZ`]: 1/2 sin(acos 0.995).
 pub const TILT_ALLOWANCE: Real = 0.05;
 
-/// A floe's footprint: its a x b rectangle at its centre and yaw, or its bounding sphere
+/// A floe's footprint: its plan rectangle at its centre and yaw, or its bounding sphere
 /// when it is tilted.
 #[derive(Clone, Copy, Debug)]
 pub struct Footprint {
@@ -30,9 +31,28 @@ pub struct Footprint {
 
 impl Footprint {
     /// The footprint of an a x b x h floe (`size`) at `x`, oriented by `q`.
+    ///
+    /// The rectangle lies along the plan projection u of the floe's length axis e1. A point
+    /// s e1 + t e2 + w e3 of the floe (|s| <= a/2, |t| <= b/2, |w| <= h/2) lies along u at
+    /// most a/2 + b/2 |e1z e2z| / |P e1| + h/2 sin(tilt) from the centre (P e2 . u = -e1z e2z
+    /// / |P e1|, as e2 is normal to e1), and across it at most b/2 + h/2 sin(tilt): so the
+    /// rectangle is lengthened by b |e1z e2z| / |P e1|, and the h/2 sin(tilt) is the tilt
+    /// allowance. Level, a 1 m floe's width skews its corners by up to 2.5 mm, which the
+    /// allowance of a thin floe does not cover.
     pub fn of(x: &Vector3, q: &Rotation, size: &Vector3) -> Self {
-        let axis = q * Vector3::x();
-        let rect = OrientedRect::new(Point2::new(x.x, x.y), size.x, size.y, axis.y.atan2(axis.x));
+        let (axis, width_axis) = (q * Vector3::x(), q * Vector3::y());
+        let plan = axis.xy().norm();
+        let skew = if plan > 0.0 {
+            (axis.z * width_axis.z).abs() / plan
+        } else {
+            0.0
+        };
+        let rect = OrientedRect::new(
+            Point2::new(x.x, x.y),
+            size.x + size.y * skew,
+            size.y,
+            axis.y.atan2(axis.x),
+        );
         Footprint {
             axes: rect.axes(),
             rect,
@@ -221,6 +241,38 @@ mod tests {
         let p = centre + Vector3::new(0.5, 0.0, 0.0);
         let expected = 0.5 - 0.5 * size.norm() - r;
         assert!((tilted.gap_to_ball(&p, r) - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn every_point_of_a_level_floe_is_within_the_tilt_allowance_of_its_footprint() {
+        // Large thin floes (a 1 m plate 5 mm thick, as in docs/stiff-cases.md) tilted up to
+        // the level limit about axes that skew the width most: every corner of the floe's
+        // box (and so every sphere of it) lies within the allowance of the rectangle.
+        for size in [
+            Vector3::new(1.0, 1.0, 0.005),
+            Vector3::new(0.4, 1.2, 0.01),
+            Vector3::new(0.15, 0.15, 0.02),
+        ] {
+            for k in 0..24 {
+                let yaw = 0.26 * k as Real;
+                let tilt_axis = Vector3::new((0.7 * k as Real).cos(), (0.7 * k as Real).sin(), 0.0);
+                let tilt = (LEVEL_NZ).acos() * (0.5 + 0.5 * ((k % 3) as Real / 2.0));
+                let q = Rotation::from_axis_angle(&nalgebra::Unit::new_normalize(tilt_axis), tilt)
+                    * Rotation::from_axis_angle(&Vector3::z_axis(), yaw);
+                let print = Footprint::of(&Vector3::zeros(), &q, &size);
+                assert!(print.level);
+                for c in 0..8 {
+                    let sign = |bit: usize| if c & bit == 0 { -0.5 } else { 0.5 };
+                    let corner =
+                        q * Vector3::new(sign(1) * size.x, sign(2) * size.y, sign(4) * size.z);
+                    let gap = print.gap_to_ball(&corner, 0.0);
+                    assert!(
+                        gap <= 1e-15,
+                        "{size:?}, k {k}: corner {c} {gap:e} m outside"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
