@@ -85,7 +85,7 @@ impl Footprint {
     /// allowance; otherwise the gap between bounding spheres.
     pub fn gap(&self, other: &Footprint) -> Real {
         if self.level && other.level {
-            separation_on_axes(&self.rect, &self.axes, &other.rect, &other.axes)
+            separation(&self.rect, &self.axes, &other.rect, &other.axes)
                 - TILT_ALLOWANCE * (self.thickness + other.thickness)
         } else {
             (self.centre - other.centre).norm() - self.reach - other.reach
@@ -94,19 +94,9 @@ impl Footprint {
 }
 
 /// A lower bound on the distance between two rectangles: the largest gap between their
-/// projections on the four edge normals (negative when they overlap).
-pub fn separation(a: &OrientedRect, b: &OrientedRect) -> Real {
-    separation_on_axes(a, &a.axes(), b, &b.axes())
-}
-
-/// [`separation`] with the rectangles' axes `aa` and `ba` (as [`OrientedRect::axes`] gives
-/// them) already made.
-fn separation_on_axes(
-    a: &OrientedRect,
-    aa: &[Vector2; 2],
-    b: &OrientedRect,
-    ba: &[Vector2; 2],
-) -> Real {
+/// projections on the four edge normals (negative when they overlap), from their axes `aa`
+/// and `ba` (as [`OrientedRect::axes`] gives them, made once per footprint).
+fn separation(a: &OrientedRect, aa: &[Vector2; 2], b: &OrientedRect, ba: &[Vector2; 2]) -> Real {
     let d = b.centre - a.centre;
     let half = |r: &OrientedRect, axes: &[Vector2; 2], n: &Vector2| {
         r.half_extents.x * axes[0].dot(n).abs() + r.half_extents.y * axes[1].dot(n).abs()
@@ -169,6 +159,8 @@ mod tests {
 
     #[test]
     fn separation_of_rectangles() {
+        let separation =
+            |a: &OrientedRect, b: &OrientedRect| super::separation(a, &a.axes(), b, &b.axes());
         let a = OrientedRect::new(Point2::new(0.0, 0.0), 0.1, 0.1, 0.0);
         let b = OrientedRect::new(Point2::new(0.15, 0.0), 0.1, 0.1, 0.0);
         assert!((separation(&a, &b) - 0.05).abs() < 1e-12);
@@ -256,7 +248,7 @@ mod tests {
             for k in 0..24 {
                 let yaw = 0.26 * k as Real;
                 let tilt_axis = Vector3::new((0.7 * k as Real).cos(), (0.7 * k as Real).sin(), 0.0);
-                let tilt = (LEVEL_NZ).acos() * (0.5 + 0.5 * ((k % 3) as Real / 2.0));
+                let tilt = LEVEL_NZ.acos() * (0.5 + 0.5 * ((k % 3) as Real / 2.0));
                 let q = Rotation::from_axis_angle(&nalgebra::Unit::new_normalize(tilt_axis), tilt)
                     * Rotation::from_axis_angle(&Vector3::z_axis(), yaw);
                 let print = Footprint::of(&Vector3::zeros(), &q, &size);

@@ -176,13 +176,13 @@ impl CompositeContacts {
     }
 
     /// The spheres of the floes `entries` (ascending, with their footprints `prints`; `close`
-    /// among them) that may come within the skin of a floe they are paired with in `partners`
-    /// (the close floes' partners, in the order of `close`), as sorted runs: those of the close floes (whose
-    /// rows are built) and those of all of `entries`. A sphere farther than the skin from every
-    /// paired floe's footprint ([`Footprint::gap_to_ball`]) has no neighbour
-    /// within r_i + r_j + skin (a composite floe's spheres stay inside its footprint): a
-    /// floe's interior spheres, and its rim away from its neighbours, take no part in the
-    /// build, which finds the same entries.
+    /// among them) that may come within the skin of a floe they are paired with in
+    /// `partners` (the close floes' partners, in the order of `close`), as sorted runs: those
+    /// of the close floes (whose rows are built) and those of all of `entries`. A sphere
+    /// farther than the skin from every paired floe's footprint ([`Footprint::gap_to_ball`])
+    /// has no neighbour within r_i + r_j + skin (a composite floe's spheres stay inside its
+    /// footprint): a floe's interior spheres, and its rim away from its neighbours, take no
+    /// part in the build, which finds the same entries.
     fn spheres_near_partners(
         &self,
         spheres: &FloeSpheres,
@@ -240,12 +240,11 @@ impl CompositeContacts {
     }
 
     /// The awake floes `awake` (ascending) that may touch another floe or a wall before the
-    /// next build, those together with every floe (awake or asleep) they may touch, both
-    /// ascending, each close floe's partners (in the order of the close floes), and the
-    /// footprints of the second (in their order): pairs
-    /// whose footprints are closer than the skin (see [`Footprint::gap`]; a composite floe's
-    /// spheres stay inside its footprint), floes closer to a wall than their reach plus the
-    /// skin.
+    /// next build; those together with every floe (awake or asleep) they may touch,
+    /// ascending; each close floe's partners (in the order of the close floes); and the
+    /// footprints of the second (in their order). Pairs whose footprints are closer than the
+    /// skin (see [`Footprint::gap`]; a composite floe's spheres stay inside its footprint),
+    /// and floes closer to a wall than their reach plus the skin, are close.
     fn close_floes(
         &self,
         b: &BodySet,
