@@ -1,18 +1,25 @@
-//! The flow recordings shipped with packice (assets/flows/coarse, embedded in the binary):
+//! The flow recordings shipped with packice (assets/flows/coarse and refined-held, embedded in
+//! the binary; the other folders of assets/flows are replayed with a path):
 //! - they parse, one per speed of the paper's ship, and fit the hull and the floes' depth of
 //!   every built-in scene that sails that ship, so a replay is never refused for them;
 //! - they hold the flow a ship makes: ahead of the stem the water is pushed forwards and the
 //!   surface stands up in the bow wave, far out to the side the water is at rest, and the
 //!   bow wave is higher at the higher speed;
 //! - `packice check quick-cfd` (`quick` replaying them) sails into the ice on them and passes,
-//!   with no OpenFOAM and no path given.
+//!   with no OpenFOAM and no path given, and so does `quick` with the refined held set named;
+//! - the embedded sets are the files of their folders, byte for byte.
 
 mod common;
 use common::*;
 
 use packice::fluid::sampled::{RecordedHull, Recording};
-use packice::fluid::shipped::shipped_recordings;
 use packice::ice_field::FieldSpec;
+use packice::run::recordings::load_recordings;
+use packice::scene::{RecordingsSource, ShippedRecordings};
+
+fn shipped_recordings() -> packice::Result<Vec<Recording>> {
+    ShippedRecordings::Coarse.recordings()
+}
 
 #[test]
 fn the_shipped_recordings_fit_the_paper_ship_and_hold_its_flow() {
@@ -70,7 +77,7 @@ fn fits_the_paper_ship(folder: &str, step_m: f64) -> Vec<Recording> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("assets/flows")
         .join(folder);
-    let recordings = packice::run::recordings::load_recordings(Some(&dir)).unwrap();
+    let recordings = load_recordings(RecordingsSource::Path(&dir)).unwrap();
     assert!(!recordings.is_empty());
     let loaded = packice::scene::load("quick").unwrap();
     let hull = packice::run::world::ship_hull(&loaded).unwrap().unwrap();
@@ -88,6 +95,60 @@ fn fits_the_paper_ship(folder: &str, step_m: f64) -> Vec<Recording> {
         holds_a_ships_flow(r);
     }
     recordings
+}
+
+#[test]
+fn each_embedded_set_is_its_folders_files_byte_for_byte() {
+    for set in [ShippedRecordings::Coarse, ShippedRecordings::RefinedHeld] {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(set.folder());
+        let mut on_disk: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                (name, std::fs::read(&p).unwrap())
+            })
+            .collect();
+        on_disk.sort();
+        let embedded: Vec<(String, Vec<u8>)> = set
+            .files_and_bytes()
+            .map(|(f, b)| (f.to_owned(), b.to_vec()))
+            .collect();
+        let names = |v: &[(String, Vec<u8>)]| v.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&embedded), names(&on_disk), "{}", set.folder());
+        assert!(embedded == on_disk, "{}: the bytes differ", set.folder());
+        // And they parse as the folder's recordings do.
+        assert_eq!(
+            set.recordings().unwrap(),
+            load_recordings(RecordingsSource::Path(&dir)).unwrap()
+        );
+    }
+}
+
+#[test]
+fn quick_replays_the_shipped_refined_held_set_by_name_and_refuses_a_speed_it_lacks() {
+    let out = packice()
+        .args(["check", "quick", "--set", "flow.model=\"recorded\""])
+        .args(["--set", "flow.shipped=\"refined-held\"", "--speed", "1.304"])
+        .args(["--duration", "0.3"])
+        .output()
+        .unwrap();
+    assert_succeeded(&out);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("verdict: pass"), "{stdout}");
+    // A speed the set does not hold is refused, naming the set and the speeds it has.
+    let out = packice()
+        .args(["check", "quick", "--set", "flow.model=\"recorded\""])
+        .args(["--set", "flow.shipped=\"refined-held\"", "--speed", "0.537"])
+        .args(["--duration", "0.3"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("assets/flows/refined-held") && stderr.contains("0.69"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -179,7 +240,7 @@ fn a_gzipped_recording_reads_as_its_json() {
     let b = packice::fluid::sampled::Recording::read(&gz).unwrap();
     assert_eq!(a, b);
     // A folder of .json.gz files is a folder of recordings.
-    let all = packice::run::recordings::load_recordings(Some(dir.path())).unwrap();
+    let all = load_recordings(RecordingsSource::Path(dir.path())).unwrap();
     assert_eq!(all, vec![a]);
     // A corrupt one is refused with its path.
     std::fs::write(&gz, b"not gzip").unwrap();

@@ -12,7 +12,7 @@ use packice::fluid::sampled::RecordedHull;
 use packice::ice_field::FieldSpec;
 use packice::run::recordings::{load_recordings, recording_at, recording_source};
 use packice::run::world;
-use packice::scene::{self, Flow};
+use packice::scene::{self, RecordingsSource, ShippedRecordings};
 
 /// Arguments of `packice flow-lines`.
 #[derive(clap::Args)]
@@ -56,13 +56,13 @@ pub fn run(args: Args) -> Result<()> {
     if !(speed.is_finite() && speed > 0.0) {
         bail!("--speed {speed}: expected a speed > 0 m/s");
     }
-    let path = match (&args.recording, &s.flow) {
-        (Some(p), _) => Some(p.clone()),
-        (None, Flow::Recorded { path, .. }) => path.clone(),
-        (None, _) => None,
+    let from = match (&args.recording, s.flow.recordings_source()) {
+        (Some(p), _) => RecordingsSource::Path(p),
+        (None, Some(source)) => source,
+        (None, None) => RecordingsSource::Shipped(ShippedRecordings::default()),
     };
-    let recordings = load_recordings(path.as_deref())?;
-    let source = recording_source(path.as_deref());
+    let recordings = load_recordings(from)?;
+    let source = recording_source(from);
     let Some(recording) = recording_at(&recordings, speed) else {
         let speeds: Vec<f64> = recordings.iter().map(|r| r.speed_mps).collect();
         bail!("no flow recorded at {speed} m/s in {source} (recorded: {speeds:?} m/s)");

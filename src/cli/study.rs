@@ -386,7 +386,7 @@ fn time_left(made: &[Result<StudyRun>], wall_s: Real, left: usize, lanes: usize)
 /// recordings at a path may change. Second, the text with the fingerprint of every recording
 /// at the path, the key of runs saved before the key covered one speed's only.
 fn with_flow_fingerprint(text: String, flow: &Flow, speed: Real) -> Result<(String, String)> {
-    let Flow::Recorded { path, .. } = flow else {
+    let Some(source) = flow.recordings_source() else {
         return Ok((text.clone(), text));
     };
     let keyed = |print: String| {
@@ -397,7 +397,7 @@ fn with_flow_fingerprint(text: String, flow: &Flow, speed: Real) -> Result<(Stri
         text.push_str(&format!("# packice study: recordings {print}\n"));
         text
     };
-    let prints = recordings_fingerprints(path.as_deref(), speed)?;
+    let prints = recordings_fingerprints(source, speed)?;
     Ok((keyed(prints.at_speed), keyed(prints.all)))
 }
 

@@ -40,12 +40,12 @@ pub(super) fn flow_at_speed(
         Flow::Potential => Box::new(potential()?),
         Flow::Dawson => Box::new(wave_making(hull, field, prepared, speed, start)?),
         Flow::Recorded {
-            path,
             fill_gaps,
             velocity,
             surface,
+            ..
         } => {
-            let source = recording_source(path.as_deref());
+            let source = recording_source(scene.flow.recordings_source().expect("recorded"));
             let recording = prepared.recording(speed).ok_or_else(|| {
                 Error::Setup(format!(
                     "no flow recorded at {speed} m/s in {source} (recorded: {:?} m/s)",

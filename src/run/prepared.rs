@@ -11,7 +11,7 @@ use crate::fluid::sampled::{RecordedHull, Recording};
 use crate::hull::ShipHull;
 use crate::ice_field::IceField;
 use crate::math::Real;
-use crate::scene::{DofMode, Flow, Scene};
+use crate::scene::{DofMode, Scene};
 use crate::{Error, Result};
 
 /// What every speed of a run shares, computed once: the flow per unit speed.
@@ -38,9 +38,9 @@ impl Prepared {
             }
             _ => None,
         };
-        let recordings = match &scene.flow {
-            Flow::Recorded { path, .. } => load_recordings(path.as_deref())?,
-            _ => Vec::new(),
+        let recordings = match scene.flow.recordings_source() {
+            Some(source) => load_recordings(source)?,
+            None => Vec::new(),
         };
         let wetted_panels = match &scene.flow {
             flow if flow.needs_wave_making() => {

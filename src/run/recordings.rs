@@ -2,8 +2,8 @@
 
 use crate::digest::Fnv1a;
 use crate::fluid::sampled::Recording;
-use crate::fluid::shipped::{SHIPPED_FOLDER, shipped_recordings, shipped_texts};
 use crate::math::Real;
+use crate::scene::RecordingsSource;
 use crate::{Error, Result};
 
 /// The one of `recordings` made at `speed` (m/s, to 1e-9 of it), if there is one.
@@ -13,24 +13,25 @@ pub fn recording_at(recordings: &[Recording], speed: Real) -> Option<&Recording>
         .find(|r| (r.speed_mps - speed).abs() <= 1e-9 * speed)
 }
 
-/// Where a recorded flow's recordings come from, for messages: `path`, or the shipped ones.
-pub fn recording_source(path: Option<&std::path::Path>) -> String {
-    match path {
-        Some(path) => format!("`{}`", path.display()),
-        None => format!("the recordings shipped with packice ({SHIPPED_FOLDER})"),
+/// Where a recorded flow's recordings come from, for messages: the path, or the shipped set.
+pub fn recording_source(source: RecordingsSource) -> String {
+    match source {
+        RecordingsSource::Path(path) => format!("`{}`", path.display()),
+        RecordingsSource::Shipped(set) => {
+            format!("the recordings shipped with packice ({})", set.folder())
+        }
     }
 }
 
-/// The recordings of a recorded flow: at `path` (see [`read_recordings`]), or the shipped
-/// ones where there is none.
-pub fn load_recordings(path: Option<&std::path::Path>) -> Result<Vec<Recording>> {
-    match path {
-        Some(path) => read_recordings(path),
-        None => shipped_recordings(),
+/// The recordings of a recorded flow: at a path (see [`read_recordings`]), or a shipped set.
+pub fn load_recordings(source: RecordingsSource) -> Result<Vec<Recording>> {
+    match source {
+        RecordingsSource::Path(path) => read_recordings(path),
+        RecordingsSource::Shipped(set) => set.recordings(),
     }
 }
 
-/// Fingerprints of the recordings [`load_recordings`] gives for `path` (FNV-1a over each
+/// Fingerprints of the recordings [`load_recordings`] gives for `source` (FNV-1a over each
 /// file's name and bytes, as 16 hex digits), each read once.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RecordingsFingerprints {
@@ -43,15 +44,15 @@ pub struct RecordingsFingerprints {
     pub all: String,
 }
 
-/// The [`RecordingsFingerprints`] of `path` for a run at `speed` (m/s).
+/// The [`RecordingsFingerprints`] of `source` for a run at `speed` (m/s).
 pub fn recordings_fingerprints(
-    path: Option<&std::path::Path>,
+    source: RecordingsSource,
     speed: Real,
 ) -> Result<RecordingsFingerprints> {
     let mut at_speed = Fnv1a::default();
     let mut all = Fnv1a::default();
     let mut found = false;
-    for source in recording_sources(path)? {
+    for source in recording_sources(source)? {
         let recording = source.parse()?;
         if recording_at(std::slice::from_ref(&recording), speed).is_some() {
             source.hash_into(&mut at_speed);
@@ -86,11 +87,11 @@ impl Source {
     }
 }
 
-/// The recordings' files for `path`: the file, the folder's recordings in name order, or
-/// the shipped ones.
-fn recording_sources(path: Option<&std::path::Path>) -> Result<Vec<Source>> {
-    match path {
-        Some(path) => recording_files(path)?
+/// The recordings' files for `source`: the file, the folder's recordings in name order, or
+/// the shipped set's.
+fn recording_sources(source: RecordingsSource) -> Result<Vec<Source>> {
+    match source {
+        RecordingsSource::Path(path) => recording_files(path)?
             .into_iter()
             .map(|file| {
                 let bytes = std::fs::read(&file).map_err(|e| Error::io("reading", &file, e))?;
@@ -103,11 +104,12 @@ fn recording_sources(path: Option<&std::path::Path>) -> Result<Vec<Source>> {
                 })
             })
             .collect(),
-        None => Ok(shipped_texts()
-            .map(|(file, text)| Source {
+        RecordingsSource::Shipped(set) => Ok(set
+            .files_and_bytes()
+            .map(|(file, bytes)| Source {
                 file_name: file.to_string(),
-                origin: format!("{SHIPPED_FOLDER}/{file}"),
-                bytes: text.as_bytes().to_vec(),
+                origin: format!("{}/{file}", set.folder()),
+                bytes: bytes.to_vec(),
             })
             .collect()),
     }
@@ -151,6 +153,7 @@ mod tests {
     use super::*;
     use crate::fluid::sampled::{FlowRecorder, RecordedHull};
     use crate::fluid::ship_grid::ShipGrid;
+    use crate::scene::ShippedRecordings;
 
     /// An empty recording's JSON at `speed`.
     fn recording_text(speed: Real, scene: &str) -> String {
@@ -170,8 +173,9 @@ mod tests {
     fn a_recordings_fingerprint_follows_the_recording_at_its_speed_only() {
         let dir = tempfile::tempdir().unwrap();
         let write = |name: &str, text: &str| std::fs::write(dir.path().join(name), text).unwrap();
-        let keys =
-            |path: &std::path::Path, speed| recordings_fingerprints(Some(path), speed).unwrap();
+        let keys = |path: &std::path::Path, speed| {
+            recordings_fingerprints(RecordingsSource::Path(path), speed).unwrap()
+        };
         write("flow_U1.000.json", &recording_text(1.0, "a"));
         let alone = keys(dir.path(), 1.0);
         assert_eq!(alone.at_speed.len(), 16);
@@ -196,13 +200,21 @@ mod tests {
         // No recording at the speed: every one's.
         let none = keys(dir.path(), 3.0);
         assert_eq!(none.at_speed, none.all);
-        assert!(recordings_fingerprints(Some(&dir.path().join("missing.json")), 1.0).is_err());
-        // The shipped ones: one speed's differs from the whole set's and from another's.
-        let shipped = recordings_fingerprints(None, 1.304).unwrap();
-        assert_ne!(shipped.at_speed, shipped.all);
+        let missing = dir.path().join("missing.json");
+        assert!(recordings_fingerprints(RecordingsSource::Path(&missing), 1.0).is_err());
+        // The shipped ones: one speed's differs from the whole set's, from another's and from
+        // another set's at the same speed.
+        let shipped =
+            |set, speed| recordings_fingerprints(RecordingsSource::Shipped(set), speed).unwrap();
+        let coarse = shipped(ShippedRecordings::Coarse, 1.304);
+        assert_ne!(coarse.at_speed, coarse.all);
         assert_ne!(
-            shipped.at_speed,
-            recordings_fingerprints(None, 0.690).unwrap().at_speed
+            coarse.at_speed,
+            shipped(ShippedRecordings::Coarse, 0.690).at_speed
+        );
+        assert_ne!(
+            coarse.at_speed,
+            shipped(ShippedRecordings::RefinedHeld, 1.304).at_speed
         );
     }
 }

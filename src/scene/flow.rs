@@ -26,10 +26,14 @@ pub enum Flow {
     Recorded {
         /// A recording, or a folder of them (one per speed; each speed of the run uses the
         /// one recorded at that speed). A relative path is taken from the current folder.
-        /// Without it, the recordings shipped with packice (`fluid::shipped`: the coarse
-        /// CFD's open water around the paper's hull at its four speeds).
+        /// Without it, the recordings shipped with packice (`fluid::shipped`), the set
+        /// `shipped` names.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         path: Option<std::path::PathBuf>,
+        /// Which shipped recordings a flow with no `path` replays (`coarse` if neither is
+        /// given; not with `path`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        shipped: Option<ShippedRecordings>,
         /// Fill the water the CFD could not sample between its samples (gaps enclosed by
         /// samples and the hull, e.g. the coarse mesh's mixed water ahead of the stem) by
         /// harmonic interpolation of their edges (`fluid::gap_fill`); off, a floe there feels
@@ -48,6 +52,48 @@ pub enum Flow {
         #[serde(default, skip_serializing_if = "FlowPart::is_recorded")]
         surface: FlowPart,
     },
+}
+
+/// The sets of CFD recordings shipped with packice (embedded in the binary: `fluid::shipped`),
+/// the open water around the paper's hull; docs/coupled.md says how each was made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShippedRecordings {
+    /// The coarse mesh (5-10 cm cells at the hull), heave and pitch free, the last second of
+    /// 3-4.2 s runs: the paper's four speeds.
+    #[default]
+    Coarse,
+    /// The refined mesh (1.25 cm cells at the hull, every sample in water), held at the
+    /// settled sinkage and trim, averaged over a second from one hull length of flow after
+    /// the start's ramp: the speeds recorded so far.
+    RefinedHeld,
+}
+
+impl ShippedRecordings {
+    /// Its name in a scene (`[flow] shipped`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ShippedRecordings::Coarse => "coarse",
+            ShippedRecordings::RefinedHeld => "refined-held",
+        }
+    }
+
+    /// Its mesh level and how it was made, in a few words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            ShippedRecordings::Coarse => "coarse mesh, open water",
+            ShippedRecordings::RefinedHeld => "refined mesh, open water, held at the settled pose",
+        }
+    }
+}
+
+/// Where a recorded flow's recordings are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RecordingsSource<'a> {
+    /// A recording, or a folder of them.
+    Path(&'a std::path::Path),
+    /// A set shipped with packice.
+    Shipped(ShippedRecordings),
 }
 
 /// The flow that gives one part of a recorded flow's water.
@@ -78,10 +124,13 @@ impl Flow {
             Flow::Potential => "the double-body potential flow".to_owned(),
             Flow::Dawson => "the wave-making potential flow (Dawson)".to_owned(),
             Flow::Openfoam(_) => "OpenFOAM's flow, coupled".to_owned(),
-            Flow::Recorded { path: None, .. } => {
-                "the shipped CFD recordings (coarse mesh, open water)".to_owned()
-            }
-            Flow::Recorded { path: Some(p), .. } => format!("the flow recorded in {}", p.display()),
+            Flow::Recorded { .. } => match self.recordings_source() {
+                Some(RecordingsSource::Path(p)) => format!("the flow recorded in {}", p.display()),
+                Some(RecordingsSource::Shipped(set)) => {
+                    format!("the shipped CFD recordings ({})", set.describe())
+                }
+                None => unreachable!("a recorded flow has recordings"),
+            },
         };
         model + &self.parts_described()
     }
@@ -109,6 +158,20 @@ impl Flow {
             (None, Some(s)) => format!(", with {s} {surface_noun}"),
             (Some(v), Some(s)) if v == s => format!(", with {v} velocity, {surface_noun}"),
             (Some(v), Some(s)) => format!(", with {v} velocity and {s} {surface_noun}"),
+        }
+    }
+
+    /// Where a recorded flow's recordings are (`path`, else the shipped set `shipped` names,
+    /// else the coarse one); none for the other models.
+    pub fn recordings_source(&self) -> Option<RecordingsSource<'_>> {
+        match self {
+            Flow::Recorded {
+                path: Some(path), ..
+            } => Some(RecordingsSource::Path(path)),
+            Flow::Recorded { shipped, .. } => {
+                Some(RecordingsSource::Shipped(shipped.unwrap_or_default()))
+            }
+            _ => None,
         }
     }
 
@@ -255,6 +318,7 @@ mod tests {
     fn parts(velocity: FlowPart, surface: FlowPart) -> Flow {
         Flow::Recorded {
             path: Some("x".into()),
+            shipped: None,
             fill_gaps: true,
             velocity,
             surface,

@@ -122,6 +122,7 @@ mod tests {
         }
         loaded.scene.flow = Flow::Recorded {
             path: Some(PathBuf::from("flows")),
+            shipped: None,
             fill_gaps: true,
             velocity: FlowPart::Potential,
             surface: FlowPart::Recorded,
@@ -136,6 +137,7 @@ mod tests {
             resolved.flow,
             Flow::Recorded {
                 path: Some(cwd.join("flows")),
+                shipped: None,
                 fill_gaps: true,
                 velocity: FlowPart::Potential,
                 surface: FlowPart::Recorded,

@@ -34,6 +34,26 @@ pub(super) fn first_problem(s: &Scene) -> Option<Problem> {
     ice_problem(s)
         .or_else(|| ship_problem(s))
         .or_else(|| resistance_problem(s))
+        .or_else(|| flow_problem(s))
+}
+
+fn flow_problem(s: &Scene) -> Option<Problem> {
+    match &s.flow {
+        Flow::Recorded {
+            path: Some(path),
+            shipped: Some(set),
+            ..
+        } => problem(
+            "flow.shipped",
+            format!(
+                "give `path` (the recordings at {}) or `shipped` (the set \"{}\" shipped with \
+                 packice), not both",
+                path.display(),
+                set.name()
+            ),
+        ),
+        _ => None,
+    }
 }
 
 fn resistance_problem(s: &Scene) -> Option<Problem> {
