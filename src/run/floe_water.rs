@@ -12,7 +12,7 @@ use crate::hull::ShipHull;
 use crate::hull::waterplane::WaterplaneSection;
 use crate::ice_field::IceField;
 use crate::math::{Real, Vector2, Vector3};
-use crate::scene::{Flow, FlowPart, Scene};
+use crate::scene::{Flow, FlowPart, RecordingsSource, Scene};
 use crate::{Error, Result};
 
 /// The scene's flow at `speed` for a ship whose AP starts at tank x `ap_x` and whose frame
@@ -40,12 +40,13 @@ pub(super) fn flow_at_speed(
         Flow::Potential => Box::new(potential()?),
         Flow::Dawson => Box::new(wave_making(hull, field, prepared, speed, start)?),
         Flow::Recorded {
+            path,
+            shipped,
             fill_gaps,
             velocity,
             surface,
-            ..
         } => {
-            let source = recording_source(scene.flow.recordings_source().expect("recorded"));
+            let source = recording_source(RecordingsSource::of(path, *shipped));
             let recording = prepared.recording(speed).ok_or_else(|| {
                 Error::Setup(format!(
                     "no flow recorded at {speed} m/s in {source} (recorded: {:?} m/s)",

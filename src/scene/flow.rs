@@ -96,6 +96,17 @@ pub enum RecordingsSource<'a> {
     Shipped(ShippedRecordings),
 }
 
+impl<'a> RecordingsSource<'a> {
+    /// A recorded flow's `path` and `shipped`: the path if given, else the set (the coarse
+    /// one if none is named).
+    pub fn of(path: &'a Option<std::path::PathBuf>, shipped: Option<ShippedRecordings>) -> Self {
+        match path {
+            Some(path) => RecordingsSource::Path(path),
+            None => RecordingsSource::Shipped(shipped.unwrap_or_default()),
+        }
+    }
+}
+
 /// The flow that gives one part of a recorded flow's water.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -124,12 +135,11 @@ impl Flow {
             Flow::Potential => "the double-body potential flow".to_owned(),
             Flow::Dawson => "the wave-making potential flow (Dawson)".to_owned(),
             Flow::Openfoam(_) => "OpenFOAM's flow, coupled".to_owned(),
-            Flow::Recorded { .. } => match self.recordings_source() {
-                Some(RecordingsSource::Path(p)) => format!("the flow recorded in {}", p.display()),
-                Some(RecordingsSource::Shipped(set)) => {
+            Flow::Recorded { path, shipped, .. } => match RecordingsSource::of(path, *shipped) {
+                RecordingsSource::Path(p) => format!("the flow recorded in {}", p.display()),
+                RecordingsSource::Shipped(set) => {
                     format!("the shipped CFD recordings ({})", set.describe())
                 }
-                None => unreachable!("a recorded flow has recordings"),
             },
         };
         model + &self.parts_described()
@@ -165,12 +175,7 @@ impl Flow {
     /// else the coarse one); none for the other models.
     pub fn recordings_source(&self) -> Option<RecordingsSource<'_>> {
         match self {
-            Flow::Recorded {
-                path: Some(path), ..
-            } => Some(RecordingsSource::Path(path)),
-            Flow::Recorded { shipped, .. } => {
-                Some(RecordingsSource::Shipped(shipped.unwrap_or_default()))
-            }
+            Flow::Recorded { path, shipped, .. } => Some(RecordingsSource::of(path, *shipped)),
             _ => None,
         }
     }
@@ -323,6 +328,34 @@ mod tests {
             velocity,
             surface,
         }
+    }
+
+    #[test]
+    fn a_recorded_flow_without_a_path_replays_the_set_it_names_else_the_coarse_one() {
+        let shipped = |set| Flow::Recorded {
+            path: None,
+            shipped: set,
+            fill_gaps: true,
+            velocity: FlowPart::Recorded,
+            surface: FlowPart::Recorded,
+        };
+        let coarse = RecordingsSource::Shipped(ShippedRecordings::Coarse);
+        assert_eq!(shipped(None).recordings_source(), Some(coarse));
+        assert_eq!(
+            shipped(None).describe(),
+            "the shipped CFD recordings (coarse mesh, open water)"
+        );
+        let refined = shipped(Some(ShippedRecordings::RefinedHeld));
+        assert_eq!(
+            refined.recordings_source(),
+            Some(RecordingsSource::Shipped(ShippedRecordings::RefinedHeld))
+        );
+        assert!(refined.describe().contains("refined mesh"));
+        assert_eq!(
+            parts(FlowPart::Recorded, FlowPart::Recorded).recordings_source(),
+            Some(RecordingsSource::Path(std::path::Path::new("x")))
+        );
+        assert_eq!(Flow::Potential.recordings_source(), None);
     }
 
     #[test]
