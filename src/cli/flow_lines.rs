@@ -23,12 +23,12 @@ pub struct Args {
     /// Ship speed, m/s [default: the scene's fastest].
     #[arg(long)]
     speed: Option<f64>,
-    /// A recording, or a folder of them [default: the scene's recorded flow, else the
+    /// A recording, or a folder of them [default: the scene's recorded flow, else the coarse
     /// recordings shipped with packice].
     #[arg(long)]
     recording: Option<PathBuf>,
     /// CSV file to write [default: flow_lines_U<speed>.csv, the speed to 3 decimals]. The
-    /// recorded values come from the recording's grid (0.1 m for the shipped ones), whose
+    /// recorded values come from the recording's grid (0.1 m for the shipped coarse ones, 0.05 m for refined-held), whose
     /// nodes inside the hull hold nothing: next to the hull they are those of the nearest
     /// nodes in water, up to a grid step further out.
     #[arg(long)]
@@ -65,7 +65,7 @@ pub fn run(args: Args) -> Result<()> {
     let source = recording_source(from);
     let Some(recording) = recording_at(&recordings, speed) else {
         let speeds: Vec<f64> = recordings.iter().map(|r| r.speed_mps).collect();
-        bail!("no flow recorded at {speed} m/s in {source} (recorded: {speeds:?} m/s)");
+        bail!("no flow recorded at {speed} m/s in {source}: it holds {speeds:?} m/s");
     };
     if let Some(m) = recording.hull.mismatch(&RecordedHull::of(&hull)) {
         bail!(
@@ -96,7 +96,7 @@ pub fn run(args: Args) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("flow_lines_U{speed:.3}.csv")));
     write_csv(&out, &samples).with_context(|| format!("writing `{}`", out.display()))?;
     println!(
-        "{}: the flow recorded in {source} (scene `{}`, {:.2}-{:.2} s) against the double-body \
+        "{}: the flow recorded in {source}, scene `{}`, {:.2}-{:.2} s, against the double-body \
          flow at {speed} m/s, {depth:.4} m below the surface",
         s.name, recording.scene, recording.window_s.0, recording.window_s.1
     );

@@ -49,7 +49,7 @@ pub(super) fn flow_at_speed(
             let source = recording_source(RecordingsSource::of(path, *shipped));
             let recording = prepared.recording(speed).ok_or_else(|| {
                 Error::Setup(format!(
-                    "no flow recorded at {speed} m/s in {source} (recorded: {:?} m/s)",
+                    "no flow recorded at {speed} m/s in {source}: it holds {:?} m/s",
                     prepared.recorded_speeds()
                 ))
             })?;

@@ -18,7 +18,7 @@ pub fn recording_source(source: RecordingsSource) -> String {
     match source {
         RecordingsSource::Path(path) => format!("`{}`", path.display()),
         RecordingsSource::Shipped(set) => {
-            format!("the recordings shipped with packice ({})", set.folder())
+            format!("the shipped set \"{}\" ({})", set.name(), set.folder())
         }
     }
 }

@@ -42,11 +42,13 @@ impl LoadedScene {
             let (lo, hi) = hull.mesh.bounds();
             s.resistance.min_window_m = Positive::new(hi.x - lo.x);
         }
-        if let Flow::Recorded {
-            path: Some(path), ..
-        } = &mut s.flow
-        {
-            *path = absolute(path);
+        // A recorded flow's recordings, stated: the path made absolute, or the shipped set
+        // (so that the resolved scene keeps replaying it if the default set changes).
+        if let Flow::Recorded { path, shipped, .. } = &mut s.flow {
+            match path {
+                Some(path) => *path = absolute(path),
+                None => *shipped = Some(shipped.unwrap_or_default()),
+            }
         }
         s
     }

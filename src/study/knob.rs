@@ -118,14 +118,14 @@ impl Knob {
         if self == Knob::Flow {
             let mut t = toml::Table::new();
             // `recorded` keeps a recorded scene's own recordings (as `flow-lines` does).
-            let path = match recorded_path(value) {
-                Some(path) => Some(path.to_owned()),
+            let recordings = match recorded_path(value) {
+                Some(path) => Some(("path", path.to_owned())),
                 None if value == "recorded" => own_recordings(source),
                 None => None,
             };
             t.insert("model".to_owned(), v);
-            if let Some(path) = path {
-                t.insert("path".to_owned(), path.into());
+            if let Some((key, at)) = recordings {
+                t.insert(key.to_owned(), at.into());
             }
             v = toml::Value::Table(t);
         }
@@ -261,13 +261,17 @@ fn recorded_path(value: &str) -> Option<&str> {
         .filter(|p| !p.is_empty())
 }
 
-/// The `path` of the scene text's `[flow]` table where its model is `recorded`.
-fn own_recordings(source: &str) -> Option<String> {
+/// Where the scene text's `[flow]` table takes its recordings where its model is `recorded`:
+/// its `path` or its `shipped` set, as the key and its value.
+fn own_recordings(source: &str) -> Option<(&'static str, String)> {
     let table: toml::Table = source.parse().ok()?;
     let flow = table.get("flow")?.as_table()?;
-    (flow.get("model")?.as_str()? == "recorded")
-        .then(|| flow.get("path")?.as_str().map(str::to_owned))
-        .flatten()
+    if flow.get("model")?.as_str()? != "recorded" {
+        return None;
+    }
+    ["path", "shipped"]
+        .into_iter()
+        .find_map(|key| Some((key, flow.get(key)?.as_str()?.to_owned())))
 }
 
 /// A value as a file-name part: letters, digits, `.`, `-` and `_` kept, the rest `_`
@@ -326,6 +330,11 @@ mod tests {
         assert_eq!(t["flow"].as_table().unwrap().len(), 2);
         assert_eq!(t["flow"]["model"].as_str(), Some("recorded"));
         assert_eq!(t["flow"]["path"].as_str(), Some("x"));
+        // And a shipped set it names.
+        let refined = "[flow]\nmodel = \"recorded\"\nshipped = \"refined-held\"\n";
+        let t = flow_table(refined, "recorded");
+        assert_eq!(t["flow"].as_table().unwrap().len(), 2);
+        assert_eq!(t["flow"]["shipped"].as_str(), Some("refined-held"));
         let potential = "[flow]\nmodel = \"potential\"\n";
         let t = flow_table(potential, "recorded");
         assert_eq!(t["flow"].as_table().unwrap().len(), 1);
