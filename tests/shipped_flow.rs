@@ -99,7 +99,7 @@ fn fits_the_paper_ship(folder: &str, step_m: f64) -> Vec<Recording> {
 
 #[test]
 fn each_embedded_set_is_its_folders_files_byte_for_byte() {
-    for set in [ShippedRecordings::Coarse, ShippedRecordings::RefinedHeld] {
+    for set in ShippedRecordings::ALL {
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(set.folder());
         let mut on_disk: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
             .unwrap()
@@ -127,22 +127,21 @@ fn each_embedded_set_is_its_folders_files_byte_for_byte() {
 
 #[test]
 fn quick_replays_the_shipped_refined_held_set_by_name_and_refuses_a_speed_it_lacks() {
-    let out = packice()
-        .args(["check", "quick", "--set", "flow.model=\"recorded\""])
-        .args(["--set", "flow.shipped=\"refined-held\"", "--speed", "1.304"])
-        .args(["--duration", "0.3"])
-        .output()
-        .unwrap();
+    let check_at = |speed: &str| {
+        packice()
+            .args(["check", "quick", "--set", "flow.model=\"recorded\""])
+            .args(["--set", "flow.shipped=\"refined-held\"", "--speed", speed])
+            .args(["--duration", "0.3"])
+            .output()
+            .unwrap()
+    };
+    let out = check_at("1.304");
     assert_succeeded(&out);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("verdict: pass"), "{stdout}");
-    // A speed the set does not hold is refused, naming the set and the speeds it has.
-    let out = packice()
-        .args(["check", "quick", "--set", "flow.model=\"recorded\""])
-        .args(["--set", "flow.shipped=\"refined-held\"", "--speed", "0.537"])
-        .args(["--duration", "0.3"])
-        .output()
-        .unwrap();
+    // A speed the set does not hold (none of the paper's, so that it stays lacking as the
+    // set grows) is refused, naming the set and the speeds it has.
+    let out = check_at("0.800");
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(

@@ -16,41 +16,49 @@ struct Shipped {
     bytes: &'static [u8],
 }
 
-/// The files of a set, at `assets/flows/<folder>` in the source tree.
+/// A set's folder in the source tree and its files, embedded from there.
+struct ShippedSet {
+    folder: &'static str,
+    files: &'static [Shipped],
+}
+
+/// The set in `assets/flows/<folder>`, from the files named (the folder is a literal, as
+/// `include_bytes!` needs; a test ties it to the set's scene name).
 macro_rules! shipped {
     ($folder:literal: $($file:literal),+ $(,)?) => {
-        &[$(Shipped {
-            file: $file,
-            bytes: include_bytes!(concat!("../../assets/flows/", $folder, "/", $file)),
-        }),+]
+        ShippedSet {
+            folder: concat!("assets/flows/", $folder),
+            files: &[$(Shipped {
+                file: $file,
+                bytes: include_bytes!(concat!("../../assets/flows/", $folder, "/", $file)),
+            }),+],
+        }
     };
 }
 
-const COARSE: &[Shipped] = shipped!("coarse":
+const COARSE: ShippedSet = shipped!("coarse":
     "flow_U0.537.json", "flow_U0.690.json", "flow_U0.997.json", "flow_U1.304.json");
 
-const REFINED_HELD: &[Shipped] = shipped!("refined-held":
+const REFINED_HELD: ShippedSet = shipped!("refined-held":
     "flow_U0.690.json.gz", "flow_U1.304.json.gz");
 
 impl ShippedRecordings {
-    /// Where the set lives in the source tree, for messages.
-    pub fn folder(self) -> &'static str {
+    fn set(self) -> &'static ShippedSet {
         match self {
-            ShippedRecordings::Coarse => "assets/flows/coarse",
-            ShippedRecordings::RefinedHeld => "assets/flows/refined-held",
+            ShippedRecordings::Coarse => &COARSE,
+            ShippedRecordings::RefinedHeld => &REFINED_HELD,
         }
     }
 
-    fn files(self) -> &'static [Shipped] {
-        match self {
-            ShippedRecordings::Coarse => COARSE,
-            ShippedRecordings::RefinedHeld => REFINED_HELD,
-        }
+    /// Where the set lives in the source tree (`assets/flows/<name>`), for messages.
+    pub fn folder(self) -> &'static str {
+        self.set().folder
     }
 
     /// The set's recordings, parsed and checked like a file's.
     pub fn recordings(self) -> Result<Vec<Recording>> {
-        self.files()
+        self.set()
+            .files
             .iter()
             .map(|s| {
                 let origin = format!("{}/{}", self.folder(), s.file);
@@ -61,6 +69,18 @@ impl ShippedRecordings {
 
     /// The set's file names and bytes, in name order.
     pub fn files_and_bytes(self) -> impl Iterator<Item = (&'static str, &'static [u8])> {
-        self.files().iter().map(|s| (s.file, s.bytes))
+        self.set().files.iter().map(|s| (s.file, s.bytes))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_set_lives_in_the_folder_of_its_scene_name() {
+        for set in ShippedRecordings::ALL {
+            assert_eq!(set.folder(), format!("assets/flows/{}", set.name()));
+        }
     }
 }

@@ -70,6 +70,10 @@ pub enum ShippedRecordings {
 }
 
 impl ShippedRecordings {
+    /// Every set, in the order the docs list them.
+    pub const ALL: [ShippedRecordings; 2] =
+        [ShippedRecordings::Coarse, ShippedRecordings::RefinedHeld];
+
     /// Its name in a scene (`[flow] shipped`).
     pub fn name(self) -> &'static str {
         match self {
