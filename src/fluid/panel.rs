@@ -30,6 +30,9 @@ pub struct Panel {
     pub normal: Vector3,
     /// Area, m^2.
     pub area: Real,
+    /// Each edge k (corner k to corner k + 1): its outward normal in the panel's plane and
+    /// its length, m (constants of the induced velocity, taken once).
+    edges: [(Vector3, Real); 3],
 }
 
 impl Panel {
@@ -37,11 +40,19 @@ impl Panel {
     pub fn new(a: Vector3, b: Vector3, c: Vector3) -> Self {
         let n = (b - a).cross(&(c - a));
         let area = 0.5 * n.norm();
+        let normal = n / (2.0 * area);
+        let corners = [a, b, c];
+        let edges = std::array::from_fn(|k| {
+            let edge = corners[(k + 1) % 3] - corners[k];
+            let d = edge.norm();
+            (edge.cross(&normal) / d, d)
+        });
         Panel {
-            corners: [a, b, c],
+            corners,
             centroid: (a + b + c) / 3.0,
-            normal: n / (2.0 * area),
+            normal,
             area,
+            edges,
         }
     }
 
@@ -96,11 +107,7 @@ impl Panel {
         let (r, len) = self.relative_corners(p);
         let omega = Panel::signed_solid_angle(&r, &len);
         let mut v = self.normal * omega;
-        for k in 0..3 {
-            let (a, b) = (self.corners[k], self.corners[(k + 1) % 3]);
-            let edge = b - a;
-            let d = edge.norm();
-            let outward = edge.cross(&self.normal) / d;
+        for (k, &(outward, d)) in self.edges.iter().enumerate() {
             let (ra, rb) = (len[k], len[(k + 1) % 3]);
             let sum = ra + rb;
             if sum - d > 1e-14 * sum {
@@ -150,6 +157,8 @@ pub struct PanelSolution {
     pub sigma: Vec<Real>,
     /// Whether the mirror images in z = 0 are part of the body (double body).
     pub mirrored: bool,
+    /// The panels' mirror images in z = 0 when mirrored (else none), taken once.
+    images: Vec<Panel>,
 }
 
 /// Whether a total solid angle `omega` (steradians) subtended by a closed surface whose
@@ -219,6 +228,7 @@ impl PanelSolution {
             panels,
             sigma,
             mirrored,
+            images,
         }
     }
 
@@ -226,10 +236,10 @@ impl PanelSolution {
     /// at rest far away).
     pub fn velocity(&self, p: &Vector3) -> Vector3 {
         let mut v = Vector3::zeros();
-        for (panel, s) in self.panels.iter().zip(&self.sigma) {
+        for (k, (panel, s)) in self.panels.iter().zip(&self.sigma).enumerate() {
             v += panel.unit_source_velocity(p) * *s;
-            if self.mirrored {
-                v += mirror(panel).unit_source_velocity(p) * *s;
+            if let Some(image) = self.images.get(k) {
+                v += image.unit_source_velocity(p) * *s;
             }
         }
         v
@@ -241,10 +251,10 @@ impl PanelSolution {
     /// cases at edges or vertices.
     pub fn contains(&self, p: &Vector3) -> bool {
         let mut omega = 0.0;
-        for panel in &self.panels {
+        for (k, panel) in self.panels.iter().enumerate() {
             omega += panel.solid_angle(p);
-            if self.mirrored {
-                omega += mirror(panel).solid_angle(p);
+            if let Some(image) = self.images.get(k) {
+                omega += image.solid_angle(p);
             }
         }
         encloses(omega)
@@ -279,10 +289,10 @@ impl PanelSolution {
             v += vk * s;
             omega += ok;
         };
-        for (panel, s) in self.panels.iter().zip(&self.sigma) {
+        for (k, (panel, s)) in self.panels.iter().zip(&self.sigma).enumerate() {
             add(panel, *s);
-            if self.mirrored {
-                add(&mirror(panel), *s);
+            if let Some(image) = self.images.get(k) {
+                add(image, *s);
             }
         }
         (!encloses(omega)).then_some(v)
