@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use anyhow::{Context, Result, bail};
 
 use packice::math::Real;
-use packice::run::prepared::Prepared;
+use packice::run::prepared::{Prepared, UnitFlows};
 use packice::run::recordings::recordings_fingerprints;
 use packice::run::speed::SpeedRunner;
 use packice::scene::{self, Flow, LoadedScene};
@@ -271,6 +271,8 @@ pub fn run(args: Args) -> Result<()> {
     let lanes = threads.min(jobs.len()).max(1);
     let next = AtomicUsize::new(0);
     let made: Mutex<Vec<Result<StudyRun>>> = Mutex::new(Vec::new());
+    // The runs' double-body flow, solved once for all (most knobs keep the hull).
+    let flows = UnitFlows::default();
     std::thread::scope(|scope| {
         for _ in 0..lanes {
             scope.spawn(|| {
@@ -279,7 +281,7 @@ pub fn run(args: Args) -> Result<()> {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { break };
                     let r = match &pool {
-                        Ok(pool) => pool.install(|| one_run(job, speed, duration)),
+                        Ok(pool) => pool.install(|| one_run(job, speed, duration, &flows)),
                         Err(e) => Err(anyhow::anyhow!("setting up the thread pool: {e}")),
                     };
                     let mut made = made.lock().expect("no panics");
@@ -349,7 +351,7 @@ fn one_job(
         .num_threads(threads)
         .build()
         .context("setting up the thread pool")?;
-    let r = pool.install(|| one_run(&job, speed, duration))?;
+    let r = pool.install(|| one_run(&job, speed, duration, &UnitFlows::default()))?;
     println!(
         "  run {k}: {} = {}, seed {}: ice R {} N in {:.0} s",
         job.loaded.scene.name,
@@ -409,7 +411,7 @@ fn saved(path: &Path, scene_source: &str, speed: Real, duration: Option<Real>) -
         .then_some(r)
 }
 
-fn one_run(job: &Job, speed: Real, duration: Option<Real>) -> Result<StudyRun> {
+fn one_run(job: &Job, speed: Real, duration: Option<Real>, flows: &UnitFlows) -> Result<StudyRun> {
     let s = &job.loaded.scene;
     let context = || {
         format!(
@@ -426,7 +428,7 @@ fn one_run(job: &Job, speed: Real, duration: Option<Real>) -> Result<StudyRun> {
         &[speed],
         duration,
     )?;
-    let prepared = Prepared::new(s, &hull, &field).with_context(context)?;
+    let prepared = Prepared::sharing(s, &hull, &field, flows).with_context(context)?;
     let mut runner =
         SpeedRunner::new(s, &hull, &field, &prepared, speed, duration).with_context(context)?;
     runner.advance(usize::MAX, &STOP).with_context(context)?;

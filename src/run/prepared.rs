@@ -1,7 +1,7 @@
 //! What every speed of a run shares, computed once: the flow per unit speed or the recorded
 //! flows, and the check that a recording can be replayed.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use super::recordings::{load_recordings, recording_at};
 use super::world;
@@ -25,16 +25,80 @@ pub struct Prepared {
     pub wetted_panels: Option<Vec<Panel>>,
 }
 
+/// The double-body flows per unit speed tabulated so far, for the runs of one process that
+/// share them (a study's, whose runs differ in a knob or a field but mostly not in the hull):
+/// a flow is solved once per wetted hull and sampling depth, the rest reuse it. The table is
+/// a function of those alone, so a reused one is the one a run would make, to the bit.
+#[derive(Default)]
+pub struct UnitFlows {
+    made: Mutex<Vec<(UnitFlowKey, Arc<SolvedOnce>)>>,
+}
+
+/// A flow's table, filled by the first run that asks for it.
+type SolvedOnce = OnceLock<Arc<UnitFlowTable>>;
+
+/// What a tabulated double-body flow depends on: the wetted panels and the depth, m.
+#[derive(PartialEq)]
+struct UnitFlowKey {
+    panels: Vec<Panel>,
+    depth_m: Real,
+}
+
+impl UnitFlows {
+    /// The flow per unit speed around `panels` at `depth_m` below the calm surface: the one
+    /// tabulated already, else solved and tabulated now (a run asking for it meanwhile waits
+    /// for it).
+    fn get(&self, panels: Vec<Panel>, depth_m: Real) -> Arc<UnitFlowTable> {
+        let key = UnitFlowKey { panels, depth_m };
+        let cell = {
+            let mut made = self.made.lock().unwrap_or_else(|e| e.into_inner());
+            match made.iter().find(|(k, _)| *k == key) {
+                Some((_, cell)) => Arc::clone(cell),
+                None => {
+                    let cell = Arc::new(SolvedOnce::new());
+                    made.push((
+                        UnitFlowKey {
+                            panels: key.panels.clone(),
+                            depth_m,
+                        },
+                        Arc::clone(&cell),
+                    ));
+                    cell
+                }
+            }
+        };
+        Arc::clone(cell.get_or_init(|| {
+            let solution = PanelSolution::solve(key.panels, true);
+            // The double-body surface is the calm level.
+            Arc::new(UnitFlowTable::new(&solution, depth_m, 1.5, 0.05))
+        }))
+    }
+
+    /// How many flows were solved.
+    pub fn solved(&self) -> usize {
+        let made = self.made.lock().unwrap_or_else(|e| e.into_inner());
+        made.iter().filter(|(_, cell)| cell.get().is_some()).count()
+    }
+}
+
 impl Prepared {
     /// Solves and tabulates what the scene's flow model needs.
     pub fn new(scene: &Scene, hull: &ShipHull, field: &IceField) -> Result<Self> {
+        Prepared::sharing(scene, hull, field, &UnitFlows::default())
+    }
+
+    /// As [`Prepared::new`], taking the double-body flow from `flows` where it was solved
+    /// already (and leaving it there when it was not).
+    pub fn sharing(
+        scene: &Scene,
+        hull: &ShipHull,
+        field: &IceField,
+        flows: &UnitFlows,
+    ) -> Result<Self> {
         let unit_flow = match &scene.flow {
             flow if flow.needs_potential() => {
                 let panels = wetted_panels(&world::panel_mesh(hull)?, hull.draft_m);
-                let solution = PanelSolution::solve(panels, true);
-                // The double-body surface is the calm level.
-                let depth = field.spec.water_sampling_depth_m();
-                Some(Arc::new(UnitFlowTable::new(&solution, depth, 1.5, 0.05)))
+                Some(flows.get(panels, field.spec.water_sampling_depth_m()))
             }
             _ => None,
         };
@@ -111,4 +175,39 @@ pub(super) fn check_replay(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fluid::panel::icosphere;
+    use crate::math::{Point3, Vector3};
+
+    /// The lower half of a sphere of radius `r` m centred on the calm surface, as wetted panels.
+    fn half_sphere(r: Real) -> Vec<Panel> {
+        icosphere(Point3::new(0.0, 0.0, 0.0), r, 1)
+            .into_iter()
+            .filter(|p| p.centroid.z < 0.0)
+            .collect()
+    }
+
+    #[test]
+    fn a_double_body_flow_is_solved_once_per_hull_and_depth_and_is_the_one_a_run_makes() {
+        let flows = UnitFlows::default();
+        let first = flows.get(half_sphere(0.1), 0.01);
+        let again = flows.get(half_sphere(0.1), 0.01);
+        assert!(Arc::ptr_eq(&first, &again));
+        assert_eq!(flows.solved(), 1);
+        // Another depth or another hull is another flow.
+        let deeper = flows.get(half_sphere(0.1), 0.02);
+        let bigger = flows.get(half_sphere(0.12), 0.01);
+        assert!(!Arc::ptr_eq(&first, &deeper) && !Arc::ptr_eq(&first, &bigger));
+        assert_eq!(flows.solved(), 3);
+        // The shared table is the one solved alone, to the bit.
+        let alone = UnitFlows::default().get(half_sphere(0.1), 0.01);
+        for (x, y) in [(0.12, 0.0), (0.0, 0.15), (-0.3, 0.2)] {
+            assert_eq!(first.unit_velocity(x, y), alone.unit_velocity(x, y));
+            assert_ne!(first.unit_velocity(x, y), Vector3::zeros());
+        }
+    }
 }
