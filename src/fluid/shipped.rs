@@ -40,7 +40,7 @@ const COARSE: ShippedSet = shipped!("coarse":
     "flow_U0.537.json", "flow_U0.690.json", "flow_U0.997.json", "flow_U1.304.json");
 
 const REFINED_HELD: ShippedSet = shipped!("refined-held":
-    "flow_U0.690.json.gz", "flow_U1.304.json.gz");
+    "flow_U0.690.json.gz", "flow_U0.997.json.gz", "flow_U1.304.json.gz");
 
 impl ShippedRecordings {
     fn set(self) -> &'static ShippedSet {
